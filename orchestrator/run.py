@@ -21,10 +21,11 @@ import yaml
 from kneecosim.component import Port
 from orchestrator.errors import RunError
 from orchestrator.master import RunResult, run_master
-from orchestrator.metrics import rmse_metric, rmse_per_stride
+from orchestrator.metrics import evaluate, write_phase_table
 from orchestrator.plots import plot_signals
 from orchestrator.recording import Recorder
 from orchestrator.scenario import Scenario
+from orchestrator.scenario_schema import GaitPhaseRmseMetric
 from orchestrator.sources import GaitSource
 
 
@@ -52,6 +53,7 @@ def _summary(scenario: Scenario, result: RunResult) -> dict[str, Any]:
                 "side": src.reference.trial.side,
                 "mass_kg": src.mass_kg,
                 "stride_s": src.stride_s,
+                "speed_m_s": src.speed_m_s,
                 "toe_off_fraction": src.reference.toe_off_fraction,
                 "closure_mismatch": src.reference.closure_mismatch,
             }
@@ -69,9 +71,7 @@ def _summary(scenario: Scenario, result: RunResult) -> dict[str, Any]:
     gaits = [s for s in scenario.sources.values() if isinstance(s, GaitSource)]
     stride_s = gaits[0].stride_s if gaits else None
     for metric in spec.metrics:
-        summary["metrics"][metric.name] = rmse_metric(metric, result.times_s, signals, stride_s)
-        if metric.per_stride and stride_s is not None:
-            summary["metrics"][f"{metric.name}_per_stride"] = rmse_per_stride(metric, result.times_s, signals, stride_s)
+        summary["metrics"].update(evaluate(metric, result.times_s, signals, stride_s))
     return summary
 
 
@@ -113,8 +113,13 @@ def _write(scenario: Scenario, result: RunResult, folder: Path) -> dict[str, Any
             for comp, (ports, values) in result.channels.items()
             for k, port in enumerate(ports)
         }
+        gaits = [s for s in scenario.sources.values() if isinstance(s, GaitSource)]
+        stride_s = gaits[0].stride_s if gaits else None
+        for metric in scenario.spec.metrics:
+            if isinstance(metric, GaitPhaseRmseMetric):
+                write_phase_table(metric, summary["metrics"], folder / f"{metric.name}.csv")
         for plot in scenario.spec.plots:
-            plot_signals(plot, result.times_s, signals, scenario.port_units, folder / f"{plot.name}.png")
+            plot_signals(plot, result.times_s, signals, scenario.port_units, folder / f"{plot.name}.png", stride_s)
     host = {"python": sys.version.split()[0], "platform": platform.platform(), "machine": platform.machine()}
     (folder / "host.json").write_text(json.dumps(host, indent=2) + "\n", encoding="utf-8")
     return summary

@@ -15,7 +15,7 @@ import math
 from dataclasses import dataclass, field
 from graphlib import CycleError, TopologicalSorter
 from pathlib import Path
-from typing import Any
+from typing import Any, get_args
 
 import yaml
 from fmpy import read_model_description
@@ -23,7 +23,7 @@ from pydantic import ValidationError
 
 from kneecosim.component import Controller
 from kneecosim.gait import GaitDataError, GaitReference, load_wbds_trial, lookup_trial, trial_paths
-from orchestrator import paths
+from orchestrator import paths, scenario_schema
 from orchestrator.errors import ScenarioError
 from orchestrator.scenario_schema import (
     ControllerConfig,
@@ -113,7 +113,21 @@ def _parse_override(text: str, file: str) -> tuple[list[str], Any]:
 
 
 _COMPONENT_KEYS = {"kind", "fmu", "parameters", "inputs", "trial", "start_phase", "period_s", "class", "outputs"}
-_KINDS = {"gait_reference", "fmu", "signals", "controller", "sine", "square", "pulse", "constant"}
+
+
+def _union_tags() -> set[str]:
+    """Every discriminator value of the scenario format's tagged unions (component kinds, signal types,
+    metric kinds), read from the schema so that a new member needs no edit here."""
+    tags: set[str] = set()
+    for union in (scenario_schema.ComponentConfig, scenario_schema.Signal, scenario_schema.Metric):
+        members, spec = get_args(union)
+        key = spec.discriminator
+        for model in get_args(members):
+            tags.update(str(v) for v in get_args(model.model_fields[key].annotation))
+    return tags
+
+
+_KINDS = _union_tags()
 
 
 def apply_overrides(data: dict[str, Any], overrides: list[str], file: str = "--set") -> dict[str, Any]:
@@ -170,6 +184,7 @@ def _build_source(name: str, cfg: GaitReferenceConfig, chk: _Checker, base: Path
             mass = spec.mass_kg if spec.mass_kg is not None else info.mass_kg
             stride = spec.stride_s if spec.stride_s is not None else info.stride_s
             height = spec.height_m if spec.height_m is not None else info.height_m
+            speed = spec.speed_m_s if spec.speed_m_s is not None else info.speed_m_s
             label = f"{spec.subject}{spec.trial}"
         else:
             assert spec.ang is not None and spec.knt is not None and spec.mass_kg is not None
@@ -178,12 +193,12 @@ def _build_source(name: str, cfg: GaitReferenceConfig, chk: _Checker, base: Path
             for key, p in (("ang", ang), ("knt", knt)):
                 if not p.is_file():
                     raise chk.fail((*where, key), f"file '{p}' does not exist")
-            mass, stride, height = spec.mass_kg, spec.stride_s, spec.height_m
+            mass, stride, height, speed = spec.mass_kg, spec.stride_s, spec.height_m, spec.speed_m_s
             label = ang.name.removesuffix("ang.txt")
         trial = load_wbds_trial(ang, knt, mass_kg=mass, stride_s=stride, side=spec.side, name=label)
     except GaitDataError as exc:
         raise chk.fail(where, str(exc)) from None
-    return GaitSource(name, GaitReference(trial, start_phase=cfg.start_phase), height_m=height)
+    return GaitSource(name, GaitReference(trial, start_phase=cfg.start_phase), height_m=height, speed_m_s=speed)
 
 
 def _check_value(
@@ -425,7 +440,7 @@ def load_scenario(file: Path | str, overrides: list[str] | None = None, output_d
         if isinstance(cfg, GaitReferenceConfig):
             sources[name] = _build_source(name, cfg, chk, base)
         elif isinstance(cfg, SignalSourceConfig):
-            sources[name] = SignalSource(name, cfg)
+            sources[name] = SignalSource(name, cfg, seed=derived_seed(spec.seed, name))
     controllers: dict[str, ResolvedController] = {}
     periods: dict[str, int] = {}
     for name, cfg in spec.components.items():
@@ -497,18 +512,37 @@ def load_scenario(file: Path | str, overrides: list[str] | None = None, output_d
             )
     order = _evaluation_order(chk, spec, fmus, controllers, connections)
 
+    gait_names = [n for n, src in sources.items() if isinstance(src, GaitSource)]
     for k, metric in enumerate(spec.metrics):
-        for key in ("signal", "reference"):
+        keys = ("signal", "reference") if hasattr(metric, "reference") else ("signal",)
+        limit = getattr(metric, "limit", None)
+        for key in (*keys, "limit") if isinstance(limit, str) else keys:
             signal = getattr(metric, key)
             if signal not in port_units:
                 raise chk.fail(("metrics", k, key), f"unknown signal '{signal}'; signals are component.port")
+        gait = getattr(metric, "gait", None)
+        if gait is not None and gait not in gait_names:
+            allowed = ", ".join(gait_names) or "none in this scenario"
+            raise chk.fail(("metrics", k, "gait"), f"'{gait}' is not a gait_reference component (allowed: {allowed})")
+        if metric.strides is not None and not gait_names:
+            raise chk.fail(("metrics", k, "strides"), "a stride window needs a gait_reference component")
     for k, item in enumerate(spec.recording.select):
         if item not in spec.components and item not in port_units:
             raise chk.fail(("recording", "select", k), f"'{item}' is neither a component nor a component.port output")
     for k, plot in enumerate(spec.plots):
+        if plot.shade_stance is not None and plot.shade_stance not in gait_names:
+            allowed = ", ".join(gait_names) or "none in this scenario"
+            problem = f"'{plot.shade_stance}' is not a gait_reference component (allowed: {allowed})"
+            raise chk.fail(("plots", k, "shade_stance"), problem)
+        if plot.strides is not None and not gait_names:
+            raise chk.fail(("plots", k, "strides"), "a stride window needs a gait_reference component")
         for j, signal in enumerate(plot.signals):
             if signal not in port_units:
                 raise chk.fail(("plots", k, "signals", j), f"unknown signal '{signal}'")
+        for i, panel in enumerate(plot.panels):
+            for j, signal in enumerate(panel):
+                if signal not in port_units:
+                    raise chk.fail(("plots", k, "panels", i, j), f"unknown signal '{signal}'")
 
     duration = spec.duration
     gaits = [s for s in sources.values() if isinstance(s, GaitSource)]

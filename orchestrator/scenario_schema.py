@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import re
 from typing import Annotated, Literal
 
@@ -34,6 +35,7 @@ class TrialSpec(Strict):
     mass_kg: Annotated[float, Field(gt=0, le=300)] | None = None
     height_m: Annotated[float, Field(gt=0.5, le=2.5)] | None = None
     stride_s: Annotated[float, Field(gt=0.3, le=5.0)] | None = None
+    speed_m_s: Annotated[float, Field(gt=0, le=10.0)] | None = None
     side: Literal["R", "L"] = "R"
 
     @model_validator(mode="after")
@@ -96,7 +98,60 @@ class ConstantSignal(Strict):
     value: float
 
 
-Signal = Annotated[SineSignal | SquareSignal | PulseSignal | ConstantSignal, Field(discriminator="type")]
+class MultisineSignal(Strict):
+    """offset + sum of sines at log-spaced harmonics k of f0 = 1/period_s between f_min_hz and f_max_hz, each of
+    amplitude `amplitude` at f_min_hz scaled by slope_db_per_decade, with random phases drawn from the
+    scenario seed: exactly periodic on the period, for per-line frequency-response estimates. With
+    `realizations` > 1 the phases are drawn anew every `periods_per_realization` periods (cyclically), so
+    nonlinear distortion shows as loss of coherence instead of a bias."""
+
+    type: Literal["multisine"]
+    unit: str
+    period_s: Annotated[float, Field(gt=0, le=3600)]
+    f_min_hz: Annotated[float, Field(gt=0, le=1e4)]
+    f_max_hz: Annotated[float, Field(gt=0, le=1e4)]
+    amplitude: Annotated[float, Field(ge=0)]
+    lines_per_decade: Annotated[int, Field(ge=1, le=1000)] = 10
+    odd_only: bool = True
+    slope_db_per_decade: Annotated[float, Field(ge=-60, le=60)] = 0.0
+    offset: float = 0.0
+    realizations: Annotated[int, Field(ge=1, le=1000)] = 1
+    periods_per_realization: Annotated[int, Field(ge=1, le=1000)] = 1
+
+    @model_validator(mode="after")
+    def _band(self) -> MultisineSignal:
+        if self.f_max_hz < self.f_min_hz:
+            raise ValueError(f"f_max_hz = {self.f_max_hz} lies below f_min_hz = {self.f_min_hz}")
+        if not self.harmonics():
+            kind = "odd harmonic" if self.odd_only else "harmonic"
+            raise ValueError(
+                f"no {kind} of 1/period_s = {1.0 / self.period_s:g} Hz lies in [{self.f_min_hz:g}, {self.f_max_hz:g}] Hz"
+            )
+        return self
+
+    def harmonics(self) -> list[int]:
+        """The excited harmonic numbers k (line frequency k / period_s): a log-spaced grid of lines_per_decade
+        points from f_min_hz to f_max_hz rounded to the nearest (odd) harmonic, duplicates removed."""
+        k_lo = math.ceil(self.f_min_hz * self.period_s - 1e-9)
+        k_hi = math.floor(self.f_max_hz * self.period_s + 1e-9)
+        if self.odd_only:
+            k_lo += 1 - k_lo % 2
+            k_hi -= 1 - k_hi % 2
+        k_lo = max(k_lo, 1)
+        if k_hi < k_lo:
+            return []
+        n = max(1, round(math.log10(k_hi / k_lo) * self.lines_per_decade))
+        picked = set()
+        for j in range(n + 1):
+            x = k_lo * (k_hi / k_lo) ** (j / n)
+            k = 2 * round((x - 1.0) / 2.0) + 1 if self.odd_only else round(x)
+            picked.add(min(max(k, k_lo), k_hi))
+        return sorted(picked)
+
+
+Signal = Annotated[
+    SineSignal | SquareSignal | PulseSignal | ConstantSignal | MultisineSignal, Field(discriminator="type")
+]
 
 
 class SignalSourceConfig(Strict):
@@ -173,13 +228,73 @@ class RmseMetric(Strict):
         return self
 
 
+class GaitPhaseRmseMetric(Strict):
+    """RMSE overall and per gait phase of the reference trial (seed 001 Table 3): stance (heel strike to
+    toe-off), swing flexion (toe-off to the recorded knee's swing peak), swing extension (peak to heel
+    strike); raw, and with one constant offset removed (the mean error over the window; seed 001 section
+    4.2 removes its 6.6° initial-posture offset)."""
+
+    kind: Literal["gait_phase_rmse"]
+    name: str = Field(pattern=_NAME)
+    signal: str
+    reference: str
+    gait: str = Field(pattern=_NAME)
+    unit: Literal["rad", "deg"] = "rad"
+    strides: tuple[Annotated[float, Field(ge=0)], Annotated[float, Field(gt=0)]] | None = None
+
+    @model_validator(mode="after")
+    def _window(self) -> GaitPhaseRmseMetric:
+        if self.strides is not None and self.strides[1] <= self.strides[0]:
+            raise ValueError(f"strides window {list(self.strides)} must end after it starts")
+        return self
+
+
+class SaturationMetric(Strict):
+    """Fraction of time a command sits at its limit (|signal| >= limit·(1 − 1e-9)), overall and, with
+    `gait`, per gait phase as in gait_phase_rmse; `limit` a number or another signal (e.g. a speed limit)."""
+
+    kind: Literal["saturation"]
+    name: str = Field(pattern=_NAME)
+    signal: str
+    limit: Annotated[float, Field(gt=0)] | str
+    gait: str | None = Field(default=None, pattern=_NAME)
+    strides: tuple[Annotated[float, Field(ge=0)], Annotated[float, Field(gt=0)]] | None = None
+
+    @model_validator(mode="after")
+    def _window(self) -> SaturationMetric:
+        if self.strides is not None and self.strides[1] <= self.strides[0]:
+            raise ValueError(f"strides window {list(self.strides)} must end after it starts")
+        return self
+
+
+Metric = Annotated[RmseMetric | GaitPhaseRmseMetric | SaturationMetric, Field(discriminator="kind")]
+
+
 class PlotSpec(Strict):
-    """A PNG of signals against time, converted to degrees where asked."""
+    """A PNG of signals against time, converted to degrees where asked: one panel of `signals` (with their
+    difference below when there are two), or several `panels`; optionally over a window of strides, with
+    the stance phases of a gait reference shaded (seed 001 Fig. 18 style)."""
 
     name: str = Field(pattern=_NAME)
-    signals: list[str] = Field(min_length=1)
+    signals: list[str] = Field(default_factory=list)
+    panels: list[Annotated[list[str], Field(min_length=1)]] = Field(default_factory=list)
     unit: Literal["rad", "deg"] = "rad"
     title: str = ""
+    strides: tuple[Annotated[float, Field(ge=0)], Annotated[float, Field(gt=0)]] | None = None
+    shade_stance: str | None = Field(default=None, pattern=_NAME)
+
+    @model_validator(mode="after")
+    def _window(self) -> PlotSpec:
+        if bool(self.signals) == bool(self.panels):
+            raise ValueError("give exactly one of signals (one panel) or panels (a list of signal lists)")
+        if self.strides is not None and self.strides[1] <= self.strides[0]:
+            raise ValueError(f"strides window {list(self.strides)} must end after it starts")
+        return self
+
+    @property
+    def all_signals(self) -> list[str]:
+        """Every signal the plot draws."""
+        return self.signals or [name for panel in self.panels for name in panel]
 
 
 class Recording(Strict):
@@ -198,7 +313,7 @@ class ScenarioFile(Strict):
     duration: Duration
     components: dict[str, ComponentConfig] = Field(min_length=1)
     connections: list[str] = Field(default_factory=list)
-    metrics: list[RmseMetric] = Field(default_factory=list)
+    metrics: list[Metric] = Field(default_factory=list)
     plots: list[PlotSpec] = Field(default_factory=list)
     recording: Recording = Recording()
     algorithm: Algorithm = Algorithm()

@@ -9,7 +9,14 @@ import numpy as np
 
 from kneecosim.component import Port, TimeSource
 from kneecosim.gait import GaitReference
-from orchestrator.scenario_schema import ConstantSignal, PulseSignal, SignalSourceConfig, SineSignal, SquareSignal
+from orchestrator.scenario_schema import (
+    ConstantSignal,
+    MultisineSignal,
+    PulseSignal,
+    SignalSourceConfig,
+    SineSignal,
+    SquareSignal,
+)
 
 GAIT_PORTS: tuple[Port, ...] = (
     Port("thigh_phi", "rad", "Thigh angle from vertical, + forward"),
@@ -34,11 +41,14 @@ class GaitSource(TimeSource):
 
     outputs = GAIT_PORTS
 
-    def __init__(self, name: str, reference: GaitReference, height_m: float | None = None) -> None:
+    def __init__(
+        self, name: str, reference: GaitReference, height_m: float | None = None, speed_m_s: float | None = None
+    ) -> None:
         self.name = name
         self.reference = reference
         self.mass_kg = reference.trial.mass_kg
         self.height_m = height_m
+        self.speed_m_s = speed_m_s  # treadmill speed, when the trial's table gives it
         self.stride_s = reference.stride_s
 
     def sample(self, t: np.ndarray) -> np.ndarray:
@@ -46,7 +56,34 @@ class GaitSource(TimeSource):
         return np.vstack([np.asarray(values[_KEYS.get(p.name, p.name)], dtype=np.float64) for p in GAIT_PORTS])
 
 
-def _sample_signal(spec: SineSignal | SquareSignal | PulseSignal | ConstantSignal, t: np.ndarray) -> np.ndarray:
+def multisine_lines(spec: MultisineSignal) -> tuple[np.ndarray, np.ndarray]:
+    """Harmonic numbers k (frequency k / period_s) and amplitudes of a multisine's excited lines."""
+    k = np.asarray(spec.harmonics(), dtype=np.int64)
+    f = k / spec.period_s
+    return k, spec.amplitude * (f / spec.f_min_hz) ** (spec.slope_db_per_decade / 20.0)
+
+
+def multisine_phases(spec: MultisineSignal, seed: int) -> np.ndarray:
+    """Phases (realizations x lines), uniform on [0, 2 pi) from a seeded generator: the same seed, the same signal."""
+    rng = np.random.default_rng(seed)
+    return rng.uniform(0.0, 2.0 * math.pi, size=(spec.realizations, len(spec.harmonics())))
+
+
+def _sample_multisine(spec: MultisineSignal, phases: np.ndarray, t: np.ndarray) -> np.ndarray:
+    k, amplitude = multisine_lines(spec)
+    cycles = t / spec.period_s
+    realization = (np.floor(cycles / spec.periods_per_realization + 1e-9).astype(np.int64)) % spec.realizations
+    out = np.full(t.shape, spec.offset, dtype=np.float64)
+    for j in range(k.size):
+        # phase from the fractional cycle count: exactly periodic however long the run
+        out += amplitude[j] * np.sin(2.0 * math.pi * np.mod(k[j] * cycles, 1.0) + phases[realization, j])
+    return out
+
+
+Spec = SineSignal | SquareSignal | PulseSignal | ConstantSignal | MultisineSignal
+
+
+def _sample_signal(spec: Spec, t: np.ndarray, phases: np.ndarray | None = None) -> np.ndarray:
     if isinstance(spec, SineSignal):
         w = 2.0 * math.pi * spec.frequency_hz
         # d^n/dt^n sin(wt + p) = w^n sin(wt + p + n*pi/2)
@@ -59,16 +96,26 @@ def _sample_signal(spec: SineSignal | SquareSignal | PulseSignal | ConstantSigna
         eps = 1e-9 * max(1.0, spec.start_s + spec.width_s)
         on = (t >= spec.start_s - eps) & (t < spec.start_s + spec.width_s - eps)
         return np.where(on, spec.value, spec.base)
+    if isinstance(spec, MultisineSignal):
+        assert phases is not None
+        return _sample_multisine(spec, phases, t)
     return np.full(t.shape, spec.value)
 
 
 class SignalSource(TimeSource):
-    """Sine (with exact derivatives), square and constant test signals."""
+    """Sine (with exact derivatives), square, pulse, constant and multisine test signals; `seed` (the
+    component's, derived from the scenario seed) draws the multisine phases, output by output."""
 
-    def __init__(self, name: str, config: SignalSourceConfig) -> None:
+    def __init__(self, name: str, config: SignalSourceConfig, seed: int = 0) -> None:
         self.name = name
         self.config = config
+        self.seed = seed
         self.outputs = tuple(Port(key, spec.unit, spec.type) for key, spec in config.outputs.items())
+        self.phases = {
+            key: multisine_phases(spec, seed + j)
+            for j, (key, spec) in enumerate(config.outputs.items())
+            if isinstance(spec, MultisineSignal)
+        }
 
     def sample(self, t: np.ndarray) -> np.ndarray:
-        return np.vstack([_sample_signal(spec, t) for spec in self.config.outputs.values()])
+        return np.vstack([_sample_signal(spec, t, self.phases.get(key)) for key, spec in self.config.outputs.items()])

@@ -18,7 +18,7 @@ import sys
 import uuid
 from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -27,6 +27,7 @@ from pydantic import ValidationError
 
 from orchestrator import paths
 from orchestrator.errors import KneecosimError, ScenarioError
+from orchestrator.metrics import metric_names
 from orchestrator.run import run_scenario
 from orchestrator.scenario import load_scenario
 from orchestrator.sweep_schema import (
@@ -88,6 +89,7 @@ class PointJob:
     base: Path
     overrides: tuple[str, ...]
     folder: Path
+    columns: tuple[tuple[str, str], ...] = ()  # (name, dotted path into summary.json)
 
 
 @dataclass(frozen=True)
@@ -98,6 +100,7 @@ class PointResult:
     status: str  # "ok" or "error"
     error: str
     metrics: dict[str, Any]
+    columns: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass
@@ -238,7 +241,7 @@ def _check_points(base: Path, fixed: list[str], points: list[SweepPoint], out: P
 def _metrics(spec: SweepFile, point_metrics: list[list[Any]], chk: _Checker) -> list[str]:
     """Metrics to tabulate: the sweep's list, checked against what the summaries will hold, or
     every float metric (per-stride lists only when asked for)."""
-    floats = list(dict.fromkeys(m.name for specs in point_metrics for m in specs))
+    floats = list(dict.fromkeys(name for specs in point_metrics for m in specs for name in metric_names(m)))
     lists = [f"{m.name}_per_stride" for specs in point_metrics for m in specs if getattr(m, "per_stride", False)]
     available = list(dict.fromkeys(floats + lists))
     if spec.metrics is None:
@@ -276,7 +279,18 @@ def run_point(job: PointJob) -> PointResult:
         return PointResult(job.point_id, "error", str(exc), {})
     except Exception as exc:
         return PointResult(job.point_id, "error", f"{type(exc).__name__}: {exc}", {})
-    return PointResult(job.point_id, "ok", "", dict(outcome.summary["metrics"]))
+    columns = {name: summary_value(outcome.summary, path) for name, path in job.columns}
+    return PointResult(job.point_id, "ok", "", dict(outcome.summary["metrics"]), columns)
+
+
+def summary_value(summary: dict[str, Any], path: str) -> Any:
+    """The value at a dotted path of a summary (None where the path does not exist)."""
+    node: Any = summary
+    for part in path.split("."):
+        if not isinstance(node, dict) or part not in node:
+            return None
+        node = node[part]
+    return node
 
 
 @contextmanager
@@ -344,7 +358,8 @@ def run_sweep(
     n_workers = DEFAULT_WORKERS if workers is None else workers
     if n_workers < 1:
         raise KneecosimError(f"--workers: {n_workers} is not allowed; give 1 or more")
-    jobs = [PointJob(p.point_id, sweep.base, tuple(sweep.overrides(p)), sweep.folder(p)) for p in sweep.points]
+    columns = tuple(sweep.spec.columns.items())
+    jobs = [PointJob(p.point_id, sweep.base, tuple(sweep.overrides(p)), sweep.folder(p), columns) for p in sweep.points]
     with _client(scheduler, n_workers) as client:
         _prepare(sweep)
         results = _execute(client, jobs, progress)
@@ -376,16 +391,19 @@ def write_table(sweep: Sweep, results: list[PointResult], path: Path) -> None:
     points = {p.point_id: p for p in sweep.points}
     with path.open("w", encoding="utf-8", newline="") as fh:
         writer = csv.writer(fh, lineterminator="\n")
-        writer.writerow(["point", *sweep.keys, "status", *sweep.metrics, "error"])
+        columns = list(sweep.spec.columns)
+        writer.writerow(["point", *sweep.keys, *columns, "status", *sweep.metrics, "error"])
         for r in results:
             values = points[r.point_id].values
             row = [display_text(values[k]) if k in values else "" for k in sweep.keys]
+            row += [_cell(r.columns.get(c)) for c in columns]
             writer.writerow([r.point_id, *row, r.status, *(_cell(r.metrics.get(m)) for m in sweep.metrics), r.error])
 
 
 def plot_sweep(sweep: Sweep, results: list[PointResult], path: Path) -> None:
-    """Each metric against the first swept key (one line per value of the other keys), or one bar
-    per point when not every point sets that key; list metrics (per stride) as grouped bars, one
+    """Each metric against `x` (a table column or swept key; default the first swept key), one line
+    per value of the other keys (after the first, for a column), or one bar per point when not every
+    point has an x; list metrics (per stride) as grouped bars, one
     group per list entry. Failed points are left out."""
     import matplotlib
 
@@ -396,13 +414,17 @@ def plot_sweep(sweep: Sweep, results: list[PointResult], path: Path) -> None:
     ok = [r for r in results if r.status == "ok"]
     n = max(1, len(sweep.metrics))
     fig, axes = plt.subplots(n, 1, figsize=(8, 3.2 * n), squeeze=False)
-    x_key = sweep.keys[0] if sweep.keys else None
+    x_key = sweep.spec.x or (sweep.keys[0] if sweep.keys else None)
+    from_column = x_key in sweep.spec.columns
+    others = sweep.keys[1:] if from_column or x_key is None else [k for k in sweep.keys if k != x_key]
     for ax, metric in zip(axes[:, 0], sweep.metrics, strict=False):
-        rows = [(points[r.point_id], r.metrics[metric]) for r in ok if metric in r.metrics]
+        done = [r for r in ok if metric in r.metrics]
+        rows = [(points[r.point_id], r.metrics[metric]) for r in done]
+        xs = [r.columns.get(x_key) if from_column else points[r.point_id].values.get(x_key) for r in done]
         if any(isinstance(v, list) for _, v in rows):
             _bars(ax, rows, sweep.keys)
-        elif x_key is not None and all(x_key in p.values for p, _ in rows):
-            _lines(ax, rows, x_key, sweep.keys[1:])
+        elif x_key is not None and all(x is not None for x in xs):
+            _lines(ax, rows, xs, x_key, others)
         else:
             _per_point(ax, rows)
         ax.set_ylabel(metric)
@@ -419,8 +441,7 @@ def _label(point: SweepPoint, keys: list[str]) -> str:
     return ", ".join(f"{k}={display_text(point.values[k])}" for k in keys if k in point.values) or point.point_id
 
 
-def _lines(ax: Any, rows: list[tuple[SweepPoint, Any]], x_key: str, others: list[str]) -> None:
-    xs = [p.values[x_key] for p, _ in rows]
+def _lines(ax: Any, rows: list[tuple[SweepPoint, Any]], xs: list[Any], x_key: str, others: list[str]) -> None:
     numeric = all(isinstance(x, int | float) and not isinstance(x, bool) for x in xs)
     categories = list(dict.fromkeys(display_text(x) for x in xs))
     series: dict[str, list[tuple[float, float]]] = {}

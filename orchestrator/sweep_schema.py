@@ -4,7 +4,9 @@ A sweep runs one base scenario (`base`, relative to the sweep file) many times w
 overrides: `set` applies to every point, then `grid` (a Cartesian product in file order, last key
 varying fastest, like nested loops) or `points` (an explicit list) gives each point its own.
 Optional: `output_dir` (default results/<name>/), `metrics` to tabulate (default: every float
-metric), `description`. Values are scalars; 5e-4 reads as a float (YAML 1.2), unlike in PyYAML.
+metric), `columns` (extra table columns read from each point's summary.json by dotted path, e.g.
+`speed_m_s: gait.gait.speed_m_s`), `x` (the column or swept key the plot puts on its x axis),
+`description`. Values are scalars; 5e-4 reads as a float (YAML 1.2), unlike in PyYAML.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validat
 
 _NAME = r"^[A-Za-z_][A-Za-z0-9_]*$"
 _KEY = re.compile(r"^[A-Za-z_][\w\[\]]*(\.[\w\[\]]+)*$")
+_SUMMARY_PATH = r"^[A-Za-z_]\w*(\.[A-Za-z_]\w*)+$"  # a dotted path into a point's summary.json
 _UNSAFE = re.compile(r"[^A-Za-z0-9._=+-]")
 ID_MAX_CHARS = 120  # point folder names stay well below file-system limits
 RESERVED_KEYS = {"output_dir": "the sweep places every point's results; set the sweep's output_dir instead"}
@@ -60,6 +63,20 @@ class SweepFile(BaseModel):
     points: Annotated[list[dict[Key, Value]], Field(min_length=1)] | None = None
     output_dir: str | None = None
     metrics: Annotated[list[Annotated[str, Field(pattern=_NAME)]], Field(min_length=1)] | None = None
+    columns: dict[Annotated[str, Field(pattern=_NAME)], Annotated[str, Field(pattern=_SUMMARY_PATH)]] = Field(
+        default_factory=dict
+    )
+    x: str | None = None
+
+    @model_validator(mode="after")
+    def _x_known(self) -> SweepFile:
+        if self.x is None:
+            return self
+        keys = list(self.grid or {}) + [k for p in self.points or [] for k in p]
+        if self.x not in self.columns and self.x not in keys:
+            allowed = ", ".join(list(self.columns) + list(dict.fromkeys(keys)))
+            raise ValueError(f"x '{self.x}' is neither a column nor a swept key (allowed: {allowed})")
+        return self
 
     @model_validator(mode="after")
     def _grid_or_points(self) -> SweepFile:

@@ -2,7 +2,10 @@
 # prosthesis mode, 3 kg, 350 mm) hangs from a mechanical thigh driven by the subject's recorded thigh
 # motion. The thigh IMU and the 12-bit knee encoder (Sensors.fmu) feed the hip-feature state machine
 # (100 Hz) and the speed-limited PID (1 kHz), which drives the BLDC + 1:22.4 + 15 mm ball screw
-# (Actuator.fmu). Work in progress for issue 5: PID gains are not yet tuned by the loop analysis.
+# (Actuator.fmu). The subject's recorded knee is the reference (seed 001 Table 3, Fig. 18): RMSE overall and
+# per phase, raw and with the stance offset removed, over strides 2-10 (the FSM learns the hip features
+# in the first stride). Run: kneecosim run scenarios/prosthesis_treadmill.yaml
+# Speeds: kneecosim sweep scenarios/sweeps/prosthesis_speeds.yaml
 name: prosthesis_treadmill
 description: Seed 001 four-bar rig, Fukuchi WBDS01 T01 (0.49 m/s), FSM + PID + actuator, 10 strides
 step_s: 0.001
@@ -30,6 +33,9 @@ components:
   sensors:
     kind: fmu
     fmu: Sensors
+    # tilt filter: 1 s gives 1.7° rms against the thigh angle in walking, 0.5 s 3.0°, 2 s 2.0° (WBDS01 T01);
+    # it starts settled, as on a prosthesis switched on before walking
+    parameters: {imu.tilt_tau: 1.0, imu.tilt_start_settled: true}
     inputs: {crank.tau: 0.0,
              encoder.fault_dropout: false, encoder.fault_stuck: false, encoder.fault_bias: 0.0,
              imu.fault_dropout: false, imu.fault_stuck: false, imu.fault_bias: 0.0, imu.fault_bias_acc_x: 0.0,
@@ -68,8 +74,18 @@ break_loops_at:
 
 metrics:
   - {kind: rmse, name: knee_rmse_deg, signal: leg.knee.phi, reference: gait.knee_phi, unit: deg, per_stride: true}
+  - {kind: gait_phase_rmse, name: knee_deg, signal: leg.knee.phi, reference: gait.knee_phi, gait: gait,
+     unit: deg, strides: [2, 10]}
+  - {kind: saturation, name: pwm_at_255, signal: pid.pwm, limit: 255, gait: gait, strides: [2, 10]}
+  - {kind: saturation, name: pwm_at_limit, signal: pid.pwm, limit: fsm.speed_limit, gait: gait, strides: [2, 10]}
 
 plots:
-  - {name: fsm_state, signals: [fsm.state], title: "FSM state (0 stance, 1 swing flexion, 2 swing extension)"}
+  - {name: fig18, unit: deg, strides: [7, 10], shade_stance: gait,
+     panels: [[gait.thigh_phi, sensors.imu.tilt], [gait.knee_phi, leg.knee.phi, fsm.knee_target]],
+     title: "Thigh (hip) angle, subject's knee and prosthetic knee (seed 001 Fig. 18 style)"}
+  - {name: fsm_state, signals: [fsm.state], strides: [7, 10], shade_stance: gait,
+     title: "FSM state (0 stance, 1 swing flexion, 2 swing extension); grey: subject's stance"}
   - {name: knee_angle, signals: [leg.knee.phi, gait.knee_phi], unit: deg,
-     title: "Prosthetic knee vs subject's knee (seed 001 Fig. 18 style)"}
+     title: "Prosthetic knee vs subject's knee, whole run"}
+  - {name: actuator, panels: [[pid.pwm, fsm.speed_limit], [act.i_motor]], strides: [7, 10], shade_stance: gait,
+     title: "PWM command, speed limit and motor current"}

@@ -1,11 +1,14 @@
 """The seven hip-angle features of the last complete stride (seed 001, section 2.1.2, Fig. 7).
 
 A stride runs from one hip maximum (end of the forward swing, near heel strike) to the next. Extrema
-are confirmed with a hysteresis: a maximum once the angle has fallen `hysteresis_rad` below it, a
-minimum once it has risen that much above it, so that small wiggles of a real hip trace are not
-strides. The hip velocity is the difference of consecutive samples, placed at their middle time. Features 6 and 7, the
-starts of backward and forward deceleration, are the instants of peak backward and peak forward hip
-velocity, where the deceleration of Eq. 4 begins.
+are confirmed with a hysteresis: a maximum once the angle has fallen below it by the larger of
+`hysteresis_rad` and `hysteresis_ratio` × the swing leading to it (the maximum minus the last confirmed
+minimum), a minimum likewise above it, so that small wiggles of a real hip trace are not strides. The relative part matters at
+fast walking: the thigh dips 3–5° in terminal swing before its final maximum (Fukuchi WBDS T07 trials),
+more than any fixed hysteresis small enough for slow walking would tolerate. The hip velocity is the
+difference of consecutive samples, placed at their middle time. Features 6 and 7, the starts of backward
+and forward deceleration, are the instants of peak backward and peak forward hip velocity, where the
+deceleration of Eq. 4 begins.
 """
 
 from __future__ import annotations
@@ -41,11 +44,18 @@ class StrideFeatures:
 class HipFeatureTracker:
     """Updated sample by sample with (t, hip angle); `last` holds the features of the last complete stride."""
 
-    def __init__(self, hysteresis_rad: float = 0.035) -> None:
+    def __init__(self, hysteresis_rad: float = 0.035, hysteresis_ratio: float = 0.0) -> None:
         if hysteresis_rad <= 0.0:
             raise ValueError("hysteresis_rad must be positive")
-        self.hysteresis = hysteresis_rad
+        if not 0.0 <= hysteresis_ratio < 1.0:
+            raise ValueError("hysteresis_ratio must be in [0, 1)")
+        self.hysteresis_abs = hysteresis_rad
+        self.hysteresis_ratio = hysteresis_ratio
         self.reset()
+
+    def _hysteresis(self, swing: float) -> float:
+        """Confirmation distance of an extremum reached after a swing of `swing` rad."""
+        return max(self.hysteresis_abs, self.hysteresis_ratio * swing)
 
     def reset(self) -> None:
         """Forget every sample and stride."""
@@ -56,6 +66,7 @@ class HipFeatureTracker:
         self._ext = (0.0, 0.0)  # running extremum being sought: (t, angle)
         self._wext = (0.0, 0.0)  # running velocity extremum of the current half swing: (t, w)
         self._t_max: float | None = None  # last confirmed maximum's time
+        self._max_value: float | None = None  # and its angle
         self._min: tuple[float, float] | None = None  # confirmed minimum after it: (t, angle)
         self._t_bwd: float | None = None
 
@@ -82,7 +93,8 @@ class HipFeatureTracker:
         if phi > self._ext[1]:
             self._ext = (t, phi)
             return False
-        if phi >= self._ext[1] - self.hysteresis:
+        swing = self._ext[1] - self._min[1] if self._min is not None else 0.0
+        if phi >= self._ext[1] - self._hysteresis(swing):
             return False
         t_max, hip_max = self._ext
         t_fwd = self._wext[0]
@@ -103,6 +115,7 @@ class HipFeatureTracker:
             self.strides += 1
             completed = True
         self._t_max = t_max
+        self._max_value = hip_max
         self._min = None
         self._seeking_max = False
         self._ext = (t, phi)
@@ -115,7 +128,8 @@ class HipFeatureTracker:
         if phi < self._ext[1]:
             self._ext = (t, phi)
             return
-        if phi <= self._ext[1] + self.hysteresis:
+        swing = self._max_value - self._ext[1] if self._max_value is not None else 0.0
+        if phi <= self._ext[1] + self._hysteresis(swing):
             return
         self._min = self._ext
         self._t_bwd = self._wext[0]

@@ -7,8 +7,12 @@ target 0, speed limit kept (Eqs. 5, 6). SWING_EXTENSION -> STANCE when the thigh
 its maximum (assumption: the paper's Fig. 5 is not in the text; heel strike is near the hip maximum).
 A timeout returns SWING_FLEXION to STANCE, knee straight, when the thigh has been still that long
 (section 2.2.2). T starts below 0 and after every stride becomes hip_min + threshold_ratio × Hip_pp of
-that stride, the middle of its swing for ratio 0.5 (section 3.1: "around half of Hip_p-p", updated
-every step cycle; read as a position within the swing, since the threshold divides front from rear).
+that stride (section 3.1: updated every step cycle; read as a position within the swing, since the
+threshold divides front from rear). Section 3.1's "around half of Hip_p-p" (ratio 0.5) puts the
+swing-flexion command in mid-stance on thigh-from-vertical angles — at 0.17–0.28 of the cycle on the
+shipped Fukuchi trials, before the heel leaves the ground — and the knee then flexes under a loaded leg;
+section 2.1.1 wants it at heel-off. The default 0.1 was chosen on one training subject (WBDS01, four
+speeds, ratios 0–0.5 in the closed loop) and is evaluated on the others; see scenarios/README.md.
 """
 
 from __future__ import annotations
@@ -56,7 +60,14 @@ class ProsthesisStateMachine(Controller):
         "threshold_initial": Parameter(
             "rad", -0.035, -1.0, 1.0, "T before the first stride", f"{SEED} section 2.1.1: below 0; -2° assumption"
         ),
-        "threshold_ratio": Parameter("1", 0.5, 0.0, 1.0, "T above hip_min, per Hip_pp", f"{SEED} section 3.1"),
+        "threshold_ratio": Parameter(
+            "1",
+            0.1,
+            0.0,
+            1.0,
+            "T above hip_min, per Hip_pp",
+            f"{SEED} section 3.1 (adaptive T); 0.1 chosen on WBDS01 in the closed loop (0.5 fires in mid-stance)",
+        ),
         "hip_pp_initial": Parameter(
             "rad", 0.6, 0.0, 2.0, "Hip_pp before the first stride", "assumption: ~35°, WBDS walking hip range"
         ),
@@ -66,10 +77,18 @@ class ProsthesisStateMachine(Controller):
         "timeout": Parameter("s", 0.5, 0.0, 10.0, "still time in swing flexion before straightening", "assumption"),
         "still_w": Parameter("rad/s", 0.1, 0.0, 10.0, "|hip.w| below which the thigh counts as still", "assumption"),
         "hysteresis": Parameter("rad", 0.035, 1e-4, 1.0, "extremum confirmation for stride detection", "assumption"),
+        "hysteresis_ratio": Parameter(
+            "1",
+            0.25,
+            0.0,
+            0.9,
+            "extremum confirmation per last Hip_pp (the larger of the two applies)",
+            "assumption: terminal-swing thigh dips reach 3-5° of a 40° swing in fast walking (Fukuchi T07)",
+        ),
     }
 
     def reset(self) -> None:
-        self.features = HipFeatureTracker(self.values["hysteresis"])
+        self.features = HipFeatureTracker(self.values["hysteresis"], self.values["hysteresis_ratio"])
         self.state = STANCE
         self.threshold = self.values["threshold_initial"]
         self.target = 0.0

@@ -157,7 +157,8 @@ static void measure_imu(ModelData *d, Channel *ch, double s, int first) {
     /* Complementary filter (README eq. 5): gyro integrated, pulled toward the accelerometer tilt. */
     double tilt_acc = atan2(ay, ax);
     double alpha = REAL(d, imu_alpha);
-    double tilt = first ? tilt_acc : alpha * (ch->meas.v[3] + T * gyro) + (1.0 - alpha) * tilt_acc;
+    double tilt_first = INT(d, imu_tilt_start_settled) ? phi : tilt_acc;
+    double tilt = first ? tilt_first : alpha * (ch->meas.v[3] + T * gyro) + (1.0 - alpha) * tilt_acc;
     ch->meas.v[0] = gyro;
     ch->meas.v[1] = ax;
     ch->meas.v[2] = ay;

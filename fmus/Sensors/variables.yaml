@@ -69,6 +69,9 @@ variables:
      min: 0.001, max: 100.0,
      description: "Time constant of the complementary tilt filter: gyro above 1/(2 pi tau), accelerometer below",
      source: "assumption: the common alpha = 0.98 at 100 Hz (seed 001's knee-angle loop rate, section 2.2.3) is tau = alpha T/(1 - alpha) = 0.49 s"}
+  - {name: imu.tilt_start_settled, vr: 30, type: Boolean, causality: parameter, variability: fixed, start: false,
+     description: "true: the tilt filter starts at the thigh angle, as a filter that has run while the wearer stood still before t = 0; false: at the first sample's accelerometer tilt",
+     source: "design: a run that starts mid-stride (gait replays start at heel strike) would otherwise start the filter from an accelerometer tilt corrupted by the heel-strike thigh acceleration (35° at r_imu = 0.35 m on WBDS01 T01)"}
 
   # ---------------------------------------------------------------- 3. string potentiometer on the frontal pins (seed 003)
   - {name: stringpot.rate, vr: 40, type: Real, causality: parameter, variability: fixed, unit: Hz, start: 1000.0,

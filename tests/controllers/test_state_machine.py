@@ -31,7 +31,7 @@ def sine(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def test_phase_sequence_and_event_times_on_a_sinusoid() -> None:
     t = np.arange(0.0, 6 * PERIOD, TICK)
-    out = run(ProsthesisStateMachine("fsm"), t, *sine(t))
+    out = run(ProsthesisStateMachine("fsm", threshold_ratio=0.5), t, *sine(t))
     states = out[:, 0]
     assert state_changes(states) == "0" + "120" * 5 + "1"  # the run ends in the sixth swing flexion
     onsets = t[1:][(states[1:] == SWING_FLEXION) & (states[:-1] == STANCE)]
@@ -55,7 +55,7 @@ def test_threshold_adapts_after_a_speed_change() -> None:
     arg = k2 * (t - t_switch) - math.pi / 2
     phi = np.where(before, low + a1 * (1 + np.sin(k1 * t)), low + a2 * (1 + np.sin(arg)))
     w = np.where(before, a1 * k1 * np.cos(k1 * t), a2 * k2 * np.cos(arg))
-    out = run(ProsthesisStateMachine("fsm"), t, phi, w)
+    out = run(ProsthesisStateMachine("fsm", threshold_ratio=0.5), t, phi, w)
     assert out[t < t_switch][-1, 1] == pytest.approx(low + a1, abs=1e-3)  # hip_min + pp/2
     assert out[-1, 1] == pytest.approx(low + a2, abs=1e-3)
     assert state_changes(out[:, 0]).endswith("120" * 6 + "1")
@@ -70,7 +70,7 @@ def test_timeout_straightens_the_knee_when_the_thigh_stops_in_swing_flexion() ->
     t_hold = 2.5 * PERIOD + 0.1  # 0.1 s into the third swing flexion
     held = t >= t_hold
     phi[held], w[held] = phi[~held][-1], 0.0
-    out = run(ProsthesisStateMachine("fsm", timeout=0.5), t, phi, w)
+    out = run(ProsthesisStateMachine("fsm", timeout=0.5, threshold_ratio=0.5), t, phi, w)
     assert out[~held][-1, 0] == SWING_FLEXION and out[~held][-1, 2] > 0.5
     straight = t[(out[:, 0] == STANCE) & held][0]
     assert straight == pytest.approx(t_hold + 0.5, abs=TICK + 1e-9)
@@ -79,14 +79,43 @@ def test_timeout_straightens_the_knee_when_the_thigh_stops_in_swing_flexion() ->
 
 
 @pytest.mark.parametrize(("subject", "trial"), shipped_trials())
-def test_phase_sequence_on_every_shipped_trial(subject: str, trial: str) -> None:
+def test_phase_sequence_and_timing_on_every_shipped_trial(subject: str, trial: str) -> None:
+    """Driven by the recorded thigh (what the socket IMU senses): every stride runs stance -> swing
+    flexion -> swing extension -> stance, flexion is commanded in terminal stance (after mid-stance,
+    before toe-off: heel-off, seed 001 section 2.1.1), extension after toe-off, stance before heel strike."""
     ref = GaitReference(load_shipped_trial(subject, trial))
-    t = np.arange(0.0, 6 * ref.stride_s, TICK)
+    t = np.arange(0.0, 8 * ref.stride_s, TICK)
     sample = ref.sample(t)
-    w = ref.spline("hip_phi", 1)(sample["phase"] * ref.stride_s)
-    out = run(ProsthesisStateMachine("fsm"), t, sample["hip_phi"], w)
-    changes = state_changes(out[:, 0])
+    out = run(ProsthesisStateMachine("fsm"), t, sample["thigh_phi"], sample["thigh_w"])
+    states, phase = out[:, 0], sample["phase"]
+    changes = state_changes(states)
     assert changes[0] == "0"
     cycles = changes[1:]
     assert cycles == "120" * (len(cycles) // 3) + "120"[: len(cycles) % 3]
-    assert cycles.count("1") >= 5  # one stance -> flexion -> extension -> stance per stride
+    assert cycles.count("1") >= 7  # one stance -> flexion -> extension -> stance per stride
+
+    def onsets(a: int, b: int) -> np.ndarray:
+        return phase[1:][(states[1:] == b) & (states[:-1] == a)][1:]  # the first stride learns the features
+
+    toe_off = ref.toe_off_fraction
+    flex, ext, stance = onsets(STANCE, SWING_FLEXION), onsets(SWING_FLEXION, SWING_EXTENSION), onsets(2, STANCE)
+    assert np.all((flex > 0.33) & (flex < toe_off - 0.05)), (flex, toe_off)
+    assert np.all((ext > toe_off) & (ext < 0.8)), (ext, toe_off)
+    assert np.all((stance > 0.8) & (stance < 0.95)), stance
+
+
+def test_a_terminal_swing_dip_is_not_a_stride() -> None:
+    """Fast walking's thigh dips a few degrees before its final maximum (Fukuchi T07): with the relative
+    hysteresis the dip does not split the stride, so Hip_pp and the knee target stay whole."""
+    t = np.arange(0.0, 8 * PERIOD, TICK)
+    k = 2 * math.pi / PERIOD
+    # a dip in the forward swing (0.9 of the cycle) makes a local maximum 4.4° above it before the final one
+    dip = 0.15 * np.exp(-(((t % PERIOD) - 0.9 * PERIOD) / (0.03 * PERIOD)) ** 2)
+    phi = OFFSET + A * np.cos(k * t) - dip
+    w = np.gradient(phi, t)
+    out = run(ProsthesisStateMachine("fsm", threshold_ratio=0.5), t, phi, w)
+    flex = out[(t > 3 * PERIOD) & (out[:, 0] == SWING_FLEXION)]
+    np.testing.assert_allclose(flex[:, 2], 1.8 * 2 * A, rtol=0.02)
+    single = run(ProsthesisStateMachine("fsm", threshold_ratio=0.5, hysteresis_ratio=0.0), t, phi, w)
+    split = single[(t > 3 * PERIOD) & (single[:, 0] == SWING_FLEXION)]
+    assert split[:, 2].min() < 0.5 * 1.8 * 2 * A  # a fixed 2° hysteresis takes the dip for a stride

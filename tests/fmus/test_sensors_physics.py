@@ -218,6 +218,22 @@ def test_gyro_bias_random_walk_has_the_declared_rate(fmu: Path) -> None:
 # ---------------------------------------------------------------- complementary filter
 
 
+@pytest.mark.parametrize("settled", [False, True])
+def test_tilt_filter_starts_at_the_accelerometer_or_settled(fmu: Path, settled: bool) -> None:
+    """The first sample of a thigh decelerating at heel strike (a = -40 rad/s^2): from the accelerometer the
+    filter starts at atan2(g sin phi + r a, g cos phi) = -0.86 rad for a thigh at +0.34 rad (r a = -14 m/s^2);
+    settled, it starts at the thigh angle."""
+    phi, a = 0.34, -40.0
+    params = {**QUIET, "thigh.phi": phi, "thigh.a": a, "imu.tilt_start_settled": settled}
+    with sensors(fmu, params) as h:
+        tilt, ax, ay = h.pull(h.buffer(["imu.tilt", "imu.acc_x", "imu.acc_y"]))
+    if settled:
+        assert tilt == pytest.approx(phi, abs=1e-15)
+    else:
+        assert tilt == pytest.approx(math.atan2(ay, ax), abs=1e-15)
+        assert tilt < 0.0 < phi  # the corrupted start the settled option avoids
+
+
 def test_gyro_bias_step_offsets_the_tilt_by_tau_b(fmu: Path) -> None:
     """At rest a gyro bias b moves the filter's fixed point to tilt_acc + tau b (README eq. 5)."""
     phi, b = 0.2, 0.02

@@ -1,0 +1,69 @@
+"""Seed 001's closed loop on the FMUs: the treadmill scenario writes its Table 3 RMSE, the Fig. 18 plot and
+a speed sweep with saturation fractions; the FSM runs its phase sequence every stride in the loop."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from orchestrator import paths
+from orchestrator.cli import main
+from orchestrator.recording import read_run
+
+SCENARIO = paths.ROOT / "scenarios" / "prosthesis_treadmill.yaml"
+SPEEDS = paths.ROOT / "scenarios" / "sweeps" / "prosthesis_speeds.yaml"
+
+
+@pytest.fixture(scope="module")
+def run_folder(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The shipped scenario as it is (WBDS01 T01, 10 strides)."""
+    out = tmp_path_factory.mktemp("treadmill") / "out"
+    assert main(["run", str(SCENARIO), "--out", str(out)]) == 0
+    return out
+
+
+def test_writes_the_rmse_table_and_the_fig18_plot(run_folder: Path) -> None:
+    rows = list(csv.reader((run_folder / "knee_deg.csv").read_text().splitlines()))
+    assert rows[0] == ["phase", "rmse_deg", "rmse_compensated_deg"]
+    assert [r[0] for r in rows[1:]] == ["overall", "stance", "swing_flexion", "swing_extension", "offset"]
+    metrics = json.loads((run_folder / "summary.json").read_text())["metrics"]
+    for phase in ("overall", "stance", "swing_flexion", "swing_extension"):
+        assert float(rows[[r[0] for r in rows].index(phase)][1]) == pytest.approx(
+            metrics[f"knee_deg_{phase}"], abs=1e-4
+        )
+    assert (run_folder / "fig18.png").stat().st_size > 10_000
+    # regression bounds on the measured 12.2° overall (seed 001: 9.9° at 0.5 m/s): a broken FSM timing or
+    # PID gives 20-30° (measured while developing), a perfect tracker 0
+    assert 8.0 < metrics["knee_deg_overall"] < 14.0
+    assert metrics["knee_deg_overall_compensated"] <= metrics["knee_deg_overall"]
+    assert 0.0 <= metrics["pwm_at_limit"] <= 1.0
+
+
+def test_fsm_cycles_once_per_stride_in_the_closed_loop(run_folder: Path) -> None:
+    run = read_run(run_folder / "run.mcap")
+    state = np.round(run.signals["fsm.state"]).astype(int)
+    changes = "".join(str(v) for v in state[np.r_[True, np.diff(state) != 0]])
+    assert changes.startswith("0")
+    assert changes[1:].startswith("120" * 9)  # ten strides, the last may end mid-cycle
+    assert changes.count("1") in (10, 11)
+
+
+def test_speed_sweep_tabulates_rmse_and_saturation_against_speed(tmp_path: Path) -> None:
+    spec = yaml.safe_load(SPEEDS.read_text())
+    spec["base"] = str(SCENARIO)
+    spec["grid"] = {"gait.trial.trial": ["T01", "T07"], "gait.trial.subject": ["WBDS01"]}
+    spec["set"] = {"duration.strides": 4}
+    sweep = tmp_path / "speeds.yaml"
+    sweep.write_text(yaml.safe_dump(spec, sort_keys=False))
+    out = tmp_path / "out"
+    assert main(["sweep", str(sweep), "--workers", "1", "--out", str(out)]) == 0
+    rows = list(csv.DictReader((out / "sweep.csv").read_text().splitlines()))
+    assert [float(r["speed_m_s"]) for r in rows] == [0.49, 1.58]  # from the strides table
+    slow, fast = rows
+    assert float(fast["pwm_at_255"]) > float(slow["pwm_at_255"])  # faster swings need the full PWM
+    assert (out / "sweep.png").is_file()
