@@ -125,7 +125,8 @@ class MultisineSignal(Strict):
         if not self.harmonics():
             kind = "odd harmonic" if self.odd_only else "harmonic"
             raise ValueError(
-                f"no {kind} of 1/period_s = {1.0 / self.period_s:g} Hz lies in [{self.f_min_hz:g}, {self.f_max_hz:g}] Hz"
+                f"no {kind} of 1/period_s = {1.0 / self.period_s:g} Hz lies in "
+                f"[{self.f_min_hz:g}, {self.f_max_hz:g}] Hz"
             )
         return self
 

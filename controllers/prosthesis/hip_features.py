@@ -3,12 +3,12 @@
 A stride runs from one hip maximum (end of the forward swing, near heel strike) to the next. Extrema
 are confirmed with a hysteresis: a maximum once the angle has fallen below it by the larger of
 `hysteresis_rad` and `hysteresis_ratio` × the swing leading to it (the maximum minus the last confirmed
-minimum), a minimum likewise above it, so that small wiggles of a real hip trace are not strides. The relative part matters at
-fast walking: the thigh dips 3–5° in terminal swing before its final maximum (Fukuchi WBDS T07 trials),
-more than any fixed hysteresis small enough for slow walking would tolerate. The hip velocity is the
-difference of consecutive samples, placed at their middle time. Features 6 and 7, the starts of backward
-and forward deceleration, are the instants of peak backward and peak forward hip velocity, where the
-deceleration of Eq. 4 begins.
+minimum), a minimum likewise above it, so that small wiggles of a real hip trace are not strides. The
+relative part matters at fast walking: the thigh dips 3–5° in terminal swing before its final maximum
+(Fukuchi WBDS T07 trials), more than any fixed hysteresis small enough for slow walking would tolerate.
+The hip velocity is the difference of consecutive samples, placed at their middle time. Features 6 and 7,
+the starts of backward and forward deceleration, are the instants of peak backward and peak forward hip
+velocity, where the deceleration of Eq. 4 begins.
 """
 
 from __future__ import annotations

@@ -110,7 +110,7 @@ def test_a_terminal_swing_dip_is_not_a_stride() -> None:
     t = np.arange(0.0, 8 * PERIOD, TICK)
     k = 2 * math.pi / PERIOD
     # a dip in the forward swing (0.9 of the cycle) makes a local maximum 4.4° above it before the final one
-    dip = 0.15 * np.exp(-(((t % PERIOD) - 0.9 * PERIOD) / (0.03 * PERIOD)) ** 2)
+    dip = 0.15 * np.exp(-((((t % PERIOD) - 0.9 * PERIOD) / (0.03 * PERIOD)) ** 2))
     phi = OFFSET + A * np.cos(k * t) - dip
     w = np.gradient(phi, t)
     out = run(ProsthesisStateMachine("fsm", threshold_ratio=0.5), t, phi, w)
