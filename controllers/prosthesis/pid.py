@@ -4,6 +4,7 @@ Derivative on the measurement (no kick when the target jumps), integral by backw
 anti-windup by conditional integration: the integral is frozen while the output is saturated and the
 error would push it further into saturation. The output is clipped to ±min(255, speed_limit).
 Meant to run at 1 kHz; the step is the difference of the simulation times it is called with.
+`KneePidFeedforward` adds a velocity feedforward for targets that are trajectories, not steps.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ from kneecosim.component import Controller, Parameter, Port
 class KneePid(Controller):
     """PWM = Kp·e + Ki·∫e dt - Kd·dφ/dt, e = target - φ, clipped to the speed limit."""
 
-    inputs = (
+    inputs: tuple[Port, ...] = (
         Port("knee.target", "rad", "knee target angle, + flexion"),
         Port("knee.phi", "rad", "encoder knee angle, + flexion"),
         Port("speed_limit", "1", "PWM magnitude limit M_lim"),
@@ -34,8 +35,12 @@ class KneePid(Controller):
         self.integral = 0.0  # PWM
         self._last: tuple[float, float] | None = None  # (t, knee.phi) of the previous call
 
+    def feedforward(self, inputs: np.ndarray) -> float:
+        """PWM added to the feedback terms before clipping (none for the plain PID)."""
+        return 0.0
+
     def step(self, t: float, inputs: np.ndarray) -> np.ndarray:
-        target, phi, m_lim = (float(v) for v in inputs)
+        target, phi, m_lim = (float(v) for v in inputs[:3])
         limit = min(max(m_lim, 0.0), PWM_MAX)
         error = target - phi
         dt = 0.0 if self._last is None else t - self._last[0]
@@ -43,10 +48,32 @@ class KneePid(Controller):
         self._last = (t, phi)
         p = self.values["Kp"] * error
         d = -self.values["Kd"] * rate
+        ff = self.feedforward(inputs)
         candidate = self.integral + self.values["Ki"] * error * dt
-        unclipped = p + candidate + d
+        unclipped = p + candidate + d + ff
         saturated = abs(unclipped) > limit and unclipped * error > 0.0
         if not (self.values["anti_windup"] and saturated):
             self.integral = candidate
-        u = p + self.integral + d
+        u = p + self.integral + d + ff
         return np.array([min(max(u, -limit), limit)])
+
+
+class KneePidFeedforward(KneePid):
+    """KneePid plus Kv × the target's velocity: the PWM whose back-EMF matches that knee speed, so the
+    feedback only corrects the residual instead of lagging a moving target by Kv·ω/Kp."""
+
+    inputs = (*KneePid.inputs, Port("knee.target_w", "rad/s", "target velocity, + flexion"))
+    parameters = {  # noqa: RUF012
+        **KneePid.parameters,
+        "Kv": Parameter(
+            "s/rad",
+            0.0,
+            0.0,
+            1e4,
+            "velocity feedforward, PWM per rad/s of target velocity",
+            "plants.loop_analysis: 255 k_e N / V_supply from the Actuator's parameters (scenario sets it)",
+        ),
+    }
+
+    def feedforward(self, inputs: np.ndarray) -> float:
+        return self.values["Kv"] * float(inputs[3])

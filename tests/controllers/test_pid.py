@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from controllers.prosthesis.pid import KneePid
+from controllers.prosthesis.pid import KneePid, KneePidFeedforward
 
 DT = 1e-3
 
@@ -66,3 +66,19 @@ def test_anti_windup_limits_overshoot_after_saturation() -> None:
     with_aw, without = overshoot(1.0), overshoot(0.0)
     assert without > 0.2
     assert with_aw < 0.5 * without
+
+
+def test_velocity_feedforward_adds_kv_times_target_rate_and_is_clipped() -> None:
+    pid = KneePidFeedforward("pid", Kp=800.0, Ki=0.0, Kd=0.0, Kv=40.0)
+    out = float(pid.step(0.0, np.array([0.2, 0.2, 255.0, 3.0]))[0])
+    assert out == pytest.approx(120.0)  # zero error: the feedforward alone, 40 PWM·s/rad × 3 rad/s
+    out = float(pid.step(DT, np.array([0.2, 0.1, 255.0, 3.0]))[0])
+    assert out == pytest.approx(800.0 * 0.1 + 120.0)
+    assert float(pid.step(2 * DT, np.array([0.2, 0.2, 100.0, 10.0]))[0]) == 100.0  # clipped to the limit
+
+
+def test_feedforward_saturation_freezes_the_integral() -> None:
+    pid = KneePidFeedforward("pid", Kp=0.0, Ki=1000.0, Kd=0.0, Kv=100.0)
+    for k in range(100):
+        pid.step(k * DT, np.array([0.1, 0.0, 255.0, 3.0]))  # feedforward 300 > 255: saturated
+    assert pid.integral == 0.0  # conditional integration counts the feedforward in the saturation
