@@ -67,3 +67,21 @@ def test_speed_sweep_tabulates_rmse_and_saturation_against_speed(tmp_path: Path)
     slow, fast = rows
     assert float(fast["pwm_at_255"]) > float(slow["pwm_at_255"])  # faster swings need the full PWM
     assert (out / "sweep.png").is_file()
+
+
+TRAJECTORY = paths.ROOT / "scenarios" / "prosthesis_treadmill_trajectory.yaml"
+
+
+@pytest.mark.parametrize(("subject", "trial"), [("WBDS01", "T05"), ("WBDS03", "T05")])
+def test_full_trajectory_configuration_beats_the_paper_scheme(tmp_path: Path, subject: str, trial: str) -> None:
+    """Same rig, sensors, actuator and trial; the trajectory target with the retuned PID + feedforward must
+    cut the overall and the swing-extension RMSE (measured 10 strides: 12.8 -> 6.8° and 15.4 -> 4.1° overall)."""
+    results = {}
+    for name, scenario in (("paper", SCENARIO), ("trajectory", TRAJECTORY)):
+        out = tmp_path / name
+        sets = [f"gait.trial.subject={subject}", f"gait.trial.trial={trial}", "duration.strides=5"]
+        assert main(["run", str(scenario), "--out", str(out), *[a for s in sets for a in ("--set", s)]]) == 0
+        results[name] = json.loads((out / "summary.json").read_text())["metrics"]
+    paper, traj = results["paper"], results["trajectory"]
+    assert traj["knee_deg_overall"] < 0.7 * paper["knee_deg_overall"]
+    assert traj["knee_deg_swing_extension"] < 0.7 * paper["knee_deg_swing_extension"]

@@ -1,0 +1,89 @@
+# Beyond seed 001 (issue 5): the same four-bar rig, sensors and actuator as prosthesis_treadmill.yaml, but
+# the knee target is a full trajectory - Winter's normal knee angle at the gait phase estimated from the
+# thigh IMU's phase portrait (controllers/prosthesis/trajectory_target.py) - and the PID is retuned by the
+# loop analysis (kneecosim analyze) with a velocity feedforward. Compare with prosthesis_treadmill.yaml on
+# the same trials: kneecosim sweep scenarios/sweeps/prosthesis_speeds_trajectory.yaml
+name: prosthesis_treadmill_trajectory
+description: Seed 001 four-bar rig, Fukuchi WBDS01 T01 (0.49 m/s), full-trajectory target + retuned PID, 10 strides
+step_s: 0.001
+duration: {strides: 10}
+algorithm: {kind: jacobi}
+seed: 0
+
+components:
+  gait:
+    kind: gait_reference
+    trial: {subject: WBDS01, trial: T01, side: R}
+  traj:
+    kind: controller
+    class: controllers.prosthesis.trajectory_target:TrajectoryKneeTarget
+  pid:
+    kind: controller
+    class: controllers.prosthesis.pid:KneePidFeedforward
+    parameters: {Kp: 800.0, Ki: 200.0, Kd: 1.0, Kv: 49.6}
+  act: {kind: fmu, fmu: Actuator}
+  leg:
+    kind: fmu
+    fmu: Leg
+    parameters: {mode: prosthesis, init_from_reference: true}
+    inputs: {ref.tau: 0.0, K_h: 0.0, B_h: 0.0}
+  sensors:
+    kind: fmu
+    fmu: Sensors
+    # tilt filter: 1 s gives 1.7° rms against the thigh angle in walking, 0.5 s 3.0°, 2 s 2.0° (WBDS01 T01);
+    # it starts settled, as on a prosthesis switched on before walking
+    parameters: {imu.tilt_tau: 1.0, imu.tilt_start_settled: true}
+    inputs: {crank.tau: 0.0,
+             encoder.fault_dropout: false, encoder.fault_stuck: false, encoder.fault_bias: 0.0,
+             imu.fault_dropout: false, imu.fault_stuck: false, imu.fault_bias: 0.0, imu.fault_bias_acc_x: 0.0,
+             imu.fault_bias_acc_y: 0.0, stringpot.fault_dropout: false, stringpot.fault_stuck: false,
+             stringpot.fault_bias: 0.0, bridge.fault_dropout: false, bridge.fault_stuck: false,
+             bridge.fault_bias: 0.0}
+
+connections:
+  - gait.thigh_phi -> leg.thigh.phi
+  - gait.thigh_w -> leg.thigh.w
+  - gait.thigh_a -> leg.thigh.a
+  - gait.thigh_j -> leg.thigh.j
+  - gait.knee_phi -> leg.ref.phi
+  - gait.knee_w -> leg.ref.w
+  - gait.knee_a -> leg.ref.a
+  - gait.knee_j -> leg.ref.j
+  - gait.thigh_phi -> sensors.thigh.phi
+  - gait.thigh_w -> sensors.thigh.w
+  - gait.thigh_a -> sensors.thigh.a
+  - leg.knee.phi -> sensors.knee.phi
+  - leg.knee.w -> sensors.knee.w
+  - leg.knee.a -> sensors.knee.a
+  - sensors.imu.tilt -> traj.hip.phi
+  - sensors.imu.gyro -> traj.hip.w
+  - traj.knee_target -> pid.knee.target
+  - traj.knee_target_w -> pid.knee.target_w
+  - traj.speed_limit -> pid.speed_limit
+  - sensors.encoder.phi -> pid.knee.phi
+  - pid.pwm -> act.pwm
+  - leg.knee.phi -> act.knee.phi
+  - leg.knee.w -> act.knee.w
+  - leg.knee.a -> act.knee.a
+  - act.knee.tau -> leg.tau_device
+  - act.J_reflected -> leg.J_device
+break_loops_at:
+  - leg.knee.a -> act.knee.a
+
+metrics:
+  - {kind: rmse, name: knee_rmse_deg, signal: leg.knee.phi, reference: gait.knee_phi, unit: deg, per_stride: true}
+  - {kind: gait_phase_rmse, name: knee_deg, signal: leg.knee.phi, reference: gait.knee_phi, gait: gait,
+     unit: deg, strides: [2, 10]}
+  - {kind: saturation, name: pwm_at_255, signal: pid.pwm, limit: 255, gait: gait, strides: [2, 10]}
+  - {kind: saturation, name: pwm_at_limit, signal: pid.pwm, limit: traj.speed_limit, gait: gait, strides: [2, 10]}
+
+plots:
+  - {name: fig18, unit: deg, strides: [7, 10], shade_stance: gait,
+     panels: [[gait.thigh_phi, sensors.imu.tilt], [gait.knee_phi, leg.knee.phi, traj.knee_target]],
+     title: "Thigh (hip) angle, subject's knee and prosthetic knee (seed 001 Fig. 18 style)"}
+  - {name: phase, signals: [traj.phase, gait.phase], strides: [7, 10], shade_stance: gait,
+     title: "Estimated gait phase vs the trial's phase"}
+  - {name: knee_angle, signals: [leg.knee.phi, gait.knee_phi], unit: deg,
+     title: "Prosthetic knee vs subject's knee, whole run"}
+  - {name: actuator, panels: [[pid.pwm, traj.speed_limit], [act.i_motor]], strides: [7, 10], shade_stance: gait,
+     title: "PWM command, speed limit and motor current"}
