@@ -12,7 +12,7 @@ threshold divides front from rear). Section 3.1's "around half of Hip_p-p" (rati
 swing-flexion command in mid-stance on thigh-from-vertical angles — at 0.17–0.28 of the cycle on the
 shipped Fukuchi trials, before the heel leaves the ground — and the knee then flexes under a loaded leg;
 section 2.1.1 wants it at heel-off. The default 0.1 was chosen on one training subject (WBDS01, four
-speeds, ratios 0–0.5 in the closed loop) and is evaluated on the others; see scenarios/README.md.
+speeds, ratios 0–0.5 in the closed loop) and is evaluated on the others (table in scenarios/README.md).
 """
 
 from __future__ import annotations
