@@ -1,0 +1,148 @@
+"""The frequency-response validation (orchestrator/freqresp.py) and the multisine source it relies on.
+
+THE ACCEPTANCE TEST (issue 5): the co-simulated FMUs of scenarios/prosthesis_freqresp.yaml agree with the
+discrete linear model within 1 dB and 5 deg at every excited line from 0.1 Hz to 1/(10 H), with coherence
+above 0.95 at every line."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from scipy.signal import lfilter
+
+from orchestrator import paths
+from orchestrator.errors import ScenarioError
+from orchestrator.freqresp import Experiment, Validation, estimate_lines, find_experiment, validate
+from orchestrator.scenario import load_scenario
+from orchestrator.scenario_schema import MultisineSignal
+from orchestrator.sources import SignalSource, multisine_lines, multisine_phases
+
+SCENARIO = paths.ROOT / "scenarios" / "prosthesis_freqresp.yaml"
+
+
+@pytest.fixture(scope="module")
+def validation() -> Validation:
+    for name in ("Actuator", "Leg", "Sensors"):
+        if not paths.fmu_path(name).is_file():
+            pytest.skip(f"{name}.fmu is not built: run `kneecosim build` first")
+    return validate(load_scenario(SCENARIO))
+
+
+def test_model_matches_the_cosimulation_within_1_db_and_5_deg(validation: Validation) -> None:
+    """Acceptance: every excited line in [0.1 Hz, 1/(10 H)] within 1 dB, 5 deg, coherence > 0.95.
+    Measured: 0.046 dB, 0.76 deg (the 0.1 Hz line: the PID integrator's transient, 0.40 deg with one more
+    settling period), coherence >= 0.9999, 25 lines 0.1-99.9 Hz."""
+    est = validation.estimates
+    band = (est.f_hz >= 0.1 - 1e-12) & (est.f_hz <= 1.0 / (10.0 * validation.step_s) + 1e-9)
+    assert validation.acceptance_hz == pytest.approx(100.0)
+    assert band.sum() >= 20 and est.f_hz[band].min() == pytest.approx(0.1) and est.f_hz[band].max() > 90.0
+    err_db, err_deg = validation.plant.error_db[band], validation.plant.error_deg[band]
+    assert np.all(np.abs(err_db) < 1.0), dict(zip(est.f_hz[band], err_db, strict=True))
+    assert np.all(np.abs(err_deg) < 5.0), dict(zip(est.f_hz[band], err_deg, strict=True))
+    assert np.all(est.coherence[band] > 0.95)
+    assert np.all(est.coherence_excitation[band] > 0.95)
+
+
+def test_loop_gain_with_encoder_delay_matches_too(validation: Validation) -> None:
+    """The PID's loop gain C_y z^-1 P measured at the injection point agrees as well: the one-sample encoder
+    latency and KneePid's discrete form are right (measured 0.05 dB, 0.16 deg)."""
+    assert validation.loop is not None and validation.loop_delay == 1
+    band = validation.loop.within(validation.acceptance_hz)
+    assert np.all(np.abs(band.error_db) < 1.0) and np.all(np.abs(band.error_deg) < 5.0)
+
+
+def test_the_zoh_model_alone_misses_the_coupling(validation: Validation) -> None:
+    """The ZOH of the continuous plant ignores how Actuator and Leg exchange torque and knee state at each
+    step (step-averaged torque, knee.a one step old): it is 6 deg off by 100 Hz, which is why the model
+    comparison uses the co-simulation scheme."""
+    zoh = validation.zoh.within(validation.acceptance_hz)
+    assert np.abs(zoh.error_deg).max() > 5.0
+    assert np.abs(validation.zoh.error_deg[validation.estimates.f_hz < 10.0]).max() < 1.0
+
+
+def _multisine(**extra: Any) -> MultisineSignal:
+    base: dict[str, Any] = {"type": "multisine", "unit": "1", "period_s": 2.0, "f_min_hz": 0.5, "f_max_hz": 100.0}
+    return MultisineSignal.model_validate(base | {"amplitude": 1.0, **extra})
+
+
+def test_multisine_is_periodic_on_its_lines_and_seeded() -> None:
+    """Exactly periodic, energy only at the (odd) excited harmonics with the given amplitudes, the same signal
+    for the same seed, another for another seed, new phases for each realization."""
+    spec = _multisine(slope_db_per_decade=-20.0, realizations=2, periods_per_realization=2)
+    k, amplitude = multisine_lines(spec)
+    assert np.all(k % 2 == 1) and amplitude[0] == 1.0
+    assert amplitude[-1] == pytest.approx((k[-1] / k[0]) ** -1.0)
+    n = 2000  # samples per period at 1 kHz
+    t = np.arange(8 * n) * 1e-3
+    src = SignalSource("s", _config(spec), seed=7)
+    x = src.sample(t)[0]
+    np.testing.assert_allclose(x[:n], x[n : 2 * n], atol=1e-12)
+    assert not np.allclose(x[:n], x[2 * n : 3 * n])  # second realization
+    np.testing.assert_allclose(x[:n], x[4 * n : 5 * n], atol=1e-11)  # realizations cycle
+    spectrum = np.abs(np.fft.rfft(x[:n])) * 2 / n
+    np.testing.assert_allclose(spectrum[k], amplitude, rtol=1e-9)
+    others = np.delete(spectrum, k)
+    assert others.max() < 1e-9
+    np.testing.assert_array_equal(SignalSource("s", _config(spec), seed=7).sample(t), src.sample(t))
+    assert not np.array_equal(multisine_phases(spec, 7), multisine_phases(spec, 8))
+
+
+def _config(spec: MultisineSignal) -> Any:
+    from orchestrator.scenario_schema import SignalSourceConfig
+
+    return SignalSourceConfig(kind="signals", outputs={"x": spec})
+
+
+def test_estimator_recovers_a_known_filter() -> None:
+    """Per-line estimates of y = F(z) u from a periodic multisine through a discrete filter, after the
+    transient period, equal F at the lines; coherence 1."""
+    spec = _multisine(realizations=2, periods_per_realization=2)
+    t = np.arange(4 * 2000) * 1e-3
+    d = SignalSource("x", _config(spec), seed=1).sample(t)[0]
+    b, a = [0.02, 0.01], [1.0, -1.5, 0.56]
+    y = lfilter(b, a, d)
+    exp = Experiment("x.d", spec, multisine_phases(spec, 1), "x.d", "p.y", None, "act", "leg")
+    est = estimate_lines({"x.d": d, "p.y": y}, exp, 1e-3)
+    z = np.exp(2j * math.pi * est.f_hz * 1e-3)
+    model = (b[0] + b[1] / z) / (a[0] + a[1] / z + a[2] / z**2)
+    np.testing.assert_allclose(est.plant, model, rtol=1e-7)
+    assert est.periods == 2 and np.all(est.coherence > 1 - 1e-9)
+
+
+def test_bad_multisine_gives_one_line_errors(
+    base_scenario: dict[str, Any], write_scenario: Callable[..., Path]
+) -> None:
+    """A band with no harmonic, or f_max below f_min, is refused with file, line and field."""
+    for bad, problem in (
+        ({"f_min_hz": 0.21, "f_max_hz": 0.29, "period_s": 10.0}, "no odd harmonic"),
+        ({"f_min_hz": 5.0, "f_max_hz": 1.0}, "lies below f_min_hz"),
+    ):
+        data = dict(base_scenario)
+        spec = {"type": "multisine", "unit": "1", "period_s": 1.0, "amplitude": 1.0, **bad}
+        data["components"] = {**data["components"], "probe": {"kind": "signals", "outputs": {"d": spec}}}
+        with pytest.raises(ScenarioError) as err:
+            load_scenario(write_scenario(data))
+        text = str(err.value)
+        assert "components.probe.outputs.d" in text and problem in text and "\n" not in text
+        assert text.split(":")[1].isdigit()  # file:line: field: problem
+
+
+@pytest.mark.parametrize(
+    ("override", "field", "problem"),
+    [
+        ("excitation.outputs.d.periods_per_realization=1", "periods_per_realization", "at least 2"),
+        ("duration.seconds=5", "duration", "shorter than one realization"),
+        ("excitation.outputs.d.period_s=0.0105", "period_s", "multiple of step_s"),
+    ],
+)
+def test_experiment_errors_name_the_field(override: str, field: str, problem: str) -> None:
+    """An experiment the estimator cannot use is refused before it runs, at the scenario line."""
+    with pytest.raises(ScenarioError) as err:
+        find_experiment(load_scenario(SCENARIO, overrides=[override]))
+    text = str(err.value)
+    assert f"{field}: " in text and problem in text and text.split(":")[1].isdigit(), text
