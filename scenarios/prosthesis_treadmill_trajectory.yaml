@@ -20,7 +20,12 @@ components:
   pid:
     kind: controller
     class: controllers.prosthesis.pid:KneePidFeedforward
-    parameters: {Kp: 800.0, Ki: 200.0, Kd: 1.0, Kv: 49.6}
+    # retuned by `kneecosim analyze` (PM >= 60 deg, GM >= 10 dB, a 5 deg step within 255 PWM, at 30 deg knee,
+    # thigh vertical): GM 24.7 dB, PM 75.7 deg, crossover 7.1 Hz, bandwidth 9.2 Hz (KneePid's defaults:
+    # 2.1 Hz); Kv = the PWM whose back-EMF and friction match a knee speed, 255 k_e N / V_supply + the
+    # linearized losses at 30 deg (analysis.json: model.pwm_per_knee_speed_s_per_rad).
+    # tests/orchestrator/test_prosthesis_treadmill.py checks these against the analysis.
+    parameters: {Kp: 2725.35, Ki: 12201.2, Kd: 0.0, Kv: 56.90}
   act: {kind: fmu, fmu: Actuator}
   leg:
     kind: fmu

@@ -27,7 +27,14 @@ class KneePid(Controller):
     parameters = {  # noqa: RUF012
         "Kp": Parameter("1/rad", 800.0, 0.0, 1e6, "proportional gain", "assumption: seed 001 gives no gains"),
         "Ki": Parameter("1/(rad.s)", 200.0, 0.0, 1e6, "integral gain", "assumption: seed 001 gives no gains"),
-        "Kd": Parameter("s/rad", 10.0, 0.0, 1e6, "derivative gain, on the measurement", "assumption"),
+        "Kd": Parameter(
+            "s/rad",
+            1.0,
+            0.0,
+            1e6,
+            "derivative gain, on the measurement",
+            "assumption; at 10 one 12-bit encoder count moves the output 16.6 PWM and the loop limit-cycles at rest",
+        ),
         "anti_windup": Parameter("1", 1.0, 0.0, 1.0, "1 conditional integration, 0 none (for comparison)", "design"),
     }
 

@@ -85,3 +85,20 @@ def test_full_trajectory_configuration_beats_the_paper_scheme(tmp_path: Path, su
     paper, traj = results["paper"], results["trajectory"]
     assert traj["knee_deg_overall"] < 0.7 * paper["knee_deg_overall"]
     assert traj["knee_deg_swing_extension"] < 0.7 * paper["knee_deg_swing_extension"]
+
+
+def test_trajectory_pid_gains_are_the_ones_the_loop_analysis_retunes(tmp_path: Path) -> None:
+    """The retuned configuration's gains are not hand-picked: they are what `kneecosim analyze` gives for
+    the scenario's own plant (default targets), rounded to 5 digits, and Kv is the model's PWM per knee speed."""
+    from orchestrator.analyze import AnalysisOptions, analyze
+    from orchestrator.scenario import load_scenario
+
+    scenario = load_scenario(TRAJECTORY)
+    summary = analyze(scenario, AnalysisOptions(validate=False), tmp_path / "analysis").summary
+    params = yaml.safe_load(TRAJECTORY.read_text())["components"]["pid"]["parameters"]
+    retuned = summary["pid_retuned"]
+    for key in ("Kp", "Ki"):
+        assert params[key] == pytest.approx(retuned[key], rel=1e-4)
+    assert params["Kd"] == pytest.approx(retuned["Kd"], abs=1e-3)
+    assert params["Kv"] == pytest.approx(summary["model"]["pwm_per_knee_speed_s_per_rad"], rel=1e-3)
+    assert retuned["phase_margin_deg"] >= 60.0 and retuned["gain_margin_db"] >= 10.0
