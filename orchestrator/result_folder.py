@@ -1,6 +1,6 @@
 """A result folder written atomically: filled as a hidden sibling '.<name>.partial' and renamed into place
 when complete (replacing an older one), removed if anything fails, so a crash never leaves half a result.
-The convention of orchestrator/run.py's run_scenario, as a reusable context manager."""
+Used by `kneecosim run` (orchestrator/run.py) and `kneecosim analyze`."""
 
 from __future__ import annotations
 

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import json
 import platform
-import shutil
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,6 +23,7 @@ from orchestrator.master import RunResult, run_master
 from orchestrator.metrics import evaluate, write_phase_table
 from orchestrator.plots import plot_signals
 from orchestrator.recording import Recorder
+from orchestrator.result_folder import atomic_folder
 from orchestrator.scenario import Scenario
 from orchestrator.scenario_schema import GaitPhaseRmseMetric
 from orchestrator.sources import GaitSource
@@ -129,18 +129,9 @@ def run_scenario(scenario: Scenario) -> RunOutcome:
     """Run a validated scenario and write its result folder; raises RunError when the run failed
     (the folder then holds the finalized log and a summary with the error)."""
     out = scenario.output_dir
-    partial = out.parent / f".{out.name}.partial"
-    shutil.rmtree(partial, ignore_errors=True)
-    partial.mkdir(parents=True)
-    try:
+    with atomic_folder(out) as partial:
         result = run_master(scenario)
         summary = _write(scenario, result, partial)
-        if out.exists():
-            shutil.rmtree(out)
-        partial.rename(out)
-    except BaseException:
-        shutil.rmtree(partial, ignore_errors=True)
-        raise
     if result.error is not None:
         raise RunError(f"{scenario.file}: run stopped: {result.error} (log and summary in {out})")
     return RunOutcome(out, summary)
