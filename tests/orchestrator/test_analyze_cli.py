@@ -45,7 +45,7 @@ def test_analyze_writes_the_folder_with_margins_and_validation(
     assert not (tmp_path / ".analysis.partial").exists()
     s = json.loads((out / "analysis.json").read_text())
     given, tuned = s["pid_scenario"], s["pid_retuned"]
-    assert (given["Kp"], given["Ki"], given["Kd"]) == (800.0, 200.0, 10.0)
+    assert (given["Kp"], given["Ki"], given["Kd"]) == (800.0, 200.0, 1.0)
     assert tuned["phase_margin_deg"] >= 55.0 and tuned["gain_margin_db"] >= 12.0
     assert tuned["crossover_hz"] > given["crossover_hz"] and tuned["step_peak_pwm"] <= 255.0
     assert s["operating_point"]["theta0_deg"] == pytest.approx(30.0)
@@ -58,13 +58,13 @@ def test_analyze_writes_the_folder_with_margins_and_validation(
 
 def test_treadmill_pid_and_its_encoder(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """The treadmill scenario's PID reads the 12-bit encoder (one sample late): one count moves its PWM by
-    (Kp + Ki H + Kd / H) 2 pi / 4096 = 16.6 PWM, nearly all from Kd."""
+    (Kp + Ki H + Kd / H) 2 pi / 4096 = 2.76 PWM (16.6 with the earlier Kd = 10, which limit-cycled)."""
     out = tmp_path / "a"
     assert main(["analyze", str(TREADMILL), "--out", str(out), "--no-validation", "--theta0-deg", "20"]) == 0
     s = json.loads((out / "analysis.json").read_text())
     assert s["loop"]["measurement_delay_samples"] == 1 and s["loop"]["encoder_bits"] == 12
     assert s["operating_point"]["theta0_deg"] == pytest.approx(20.0)
-    assert s["pid_scenario"]["pwm_per_encoder_count"] == pytest.approx((800 + 0.2 + 10_000) * 6.2832 / 4096, rel=1e-4)
+    assert s["pid_scenario"]["pwm_per_encoder_count"] == pytest.approx((800 + 0.2 + 1_000) * 6.2832 / 4096, rel=1e-4)
     assert s["validation"] is None and not (out / "freqresp.png").exists()
 
 
