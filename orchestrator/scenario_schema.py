@@ -6,7 +6,7 @@ import math
 import re
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, field_validator, model_validator
 
 _NAME = r"^[A-Za-z_][A-Za-z0-9_]*$"
 _CONNECTION = re.compile(r"^\s*([A-Za-z_]\w*)\.([\w.\[\]]+)\s*->\s*([A-Za-z_]\w*)\.([\w.\[\]]+)\s*$")
@@ -211,6 +211,18 @@ class Duration(Strict):
         return self
 
 
+def _window_order(window: tuple[float, float]) -> tuple[float, float]:
+    if window[1] <= window[0]:
+        raise ValueError(f"strides window {list(window)} must end after it starts")
+    return window
+
+
+#: [first, last] stride of a window, in strides of the gait reference (fractions allowed).
+StrideWindow = Annotated[
+    tuple[Annotated[float, Field(ge=0)], Annotated[float, Field(gt=0)]], AfterValidator(_window_order)
+]
+
+
 class RmseMetric(Strict):
     """Root-mean-square difference of two signals, optionally over a window of strides."""
 
@@ -219,14 +231,8 @@ class RmseMetric(Strict):
     signal: str
     reference: str
     unit: Literal["rad", "deg"] = "rad"
-    strides: tuple[Annotated[float, Field(ge=0)], Annotated[float, Field(gt=0)]] | None = None
+    strides: StrideWindow | None = None
     per_stride: bool = False
-
-    @model_validator(mode="after")
-    def _window(self) -> RmseMetric:
-        if self.strides is not None and self.strides[1] <= self.strides[0]:
-            raise ValueError(f"strides window {list(self.strides)} must end after it starts")
-        return self
 
 
 class GaitPhaseRmseMetric(Strict):
@@ -241,13 +247,7 @@ class GaitPhaseRmseMetric(Strict):
     reference: str
     gait: str = Field(pattern=_NAME)
     unit: Literal["rad", "deg"] = "rad"
-    strides: tuple[Annotated[float, Field(ge=0)], Annotated[float, Field(gt=0)]] | None = None
-
-    @model_validator(mode="after")
-    def _window(self) -> GaitPhaseRmseMetric:
-        if self.strides is not None and self.strides[1] <= self.strides[0]:
-            raise ValueError(f"strides window {list(self.strides)} must end after it starts")
-        return self
+    strides: StrideWindow | None = None
 
 
 class SaturationMetric(Strict):
@@ -259,13 +259,7 @@ class SaturationMetric(Strict):
     signal: str
     limit: Annotated[float, Field(gt=0)] | str
     gait: str | None = Field(default=None, pattern=_NAME)
-    strides: tuple[Annotated[float, Field(ge=0)], Annotated[float, Field(gt=0)]] | None = None
-
-    @model_validator(mode="after")
-    def _window(self) -> SaturationMetric:
-        if self.strides is not None and self.strides[1] <= self.strides[0]:
-            raise ValueError(f"strides window {list(self.strides)} must end after it starts")
-        return self
+    strides: StrideWindow | None = None
 
 
 Metric = Annotated[RmseMetric | GaitPhaseRmseMetric | SaturationMetric, Field(discriminator="kind")]
@@ -281,15 +275,13 @@ class PlotSpec(Strict):
     panels: list[Annotated[list[str], Field(min_length=1)]] = Field(default_factory=list)
     unit: Literal["rad", "deg"] = "rad"
     title: str = ""
-    strides: tuple[Annotated[float, Field(ge=0)], Annotated[float, Field(gt=0)]] | None = None
+    strides: StrideWindow | None = None
     shade_stance: str | None = Field(default=None, pattern=_NAME)
 
     @model_validator(mode="after")
-    def _window(self) -> PlotSpec:
+    def _one_layout(self) -> PlotSpec:
         if bool(self.signals) == bool(self.panels):
             raise ValueError("give exactly one of signals (one panel) or panels (a list of signal lists)")
-        if self.strides is not None and self.strides[1] <= self.strides[0]:
-            raise ValueError(f"strides window {list(self.strides)} must end after it starts")
         return self
 
     @property

@@ -6,11 +6,11 @@ A WBDS file is a time-normalized cycle: it needs a stride duration and a body ma
 
 from __future__ import annotations
 
-import csv
 import math
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+from kneecosim.gait.csv_rows import read_csv_rows
 from kneecosim.gait.errors import GaitDataError
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
@@ -36,20 +36,7 @@ class TrialInfo:
 def read_strides_table(table_path: Path | str | None = None) -> list[TrialInfo]:
     """All rows of a strides table (default: the shipped one), validated."""
     path = Path(table_path) if table_path is not None else SHIPPED_TABLE
-    try:
-        with path.open(newline="", encoding="utf-8") as handle:
-            reader = csv.DictReader(handle)
-            header = reader.fieldnames or []
-            missing = [c for c in _REQUIRED if c not in header]
-            if missing:
-                raise GaitDataError(f"{path}: missing column {', '.join(missing)}; required: {', '.join(_REQUIRED)}")
-            rows = [(reader.line_num, row) for row in reader]
-    except FileNotFoundError:
-        raise GaitDataError(f"{path}: file not found; expected a strides table (CSV)") from None
-    except UnicodeDecodeError:
-        raise GaitDataError(f"{path}: not a text file; expected a strides table (CSV)") from None
-    except OSError as exc:
-        raise GaitDataError(f"{path}: cannot be read ({exc.strerror}); expected a readable CSV") from None
+    rows = read_csv_rows(path, _REQUIRED, "a strides table (CSV)")
     return [_parse_row(path, line_no, row) for line_no, row in rows]
 
 

@@ -7,7 +7,6 @@ knee becomes flexion + like the rest of the project. Curves are periodic quintic
 
 from __future__ import annotations
 
-import csv
 import math
 from dataclasses import dataclass, field
 from functools import cache
@@ -17,6 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import BSpline, make_interp_spline
 
+from kneecosim.gait.csv_rows import read_csv_rows
 from kneecosim.gait.errors import GaitDataError
 from kneecosim.gait.strides import REPO_ROOT
 
@@ -81,19 +81,8 @@ class WinterNormal:
 def load_winter_normal(path: Path | str | None = None) -> WinterNormal:
     """Read the Winter ensemble CSV (default: the shipped copy); raises `GaitDataError` on bad input."""
     csv_path = Path(path) if path is not None else WINTER_CSV
-    try:
-        with csv_path.open(newline="", encoding="utf-8") as handle:
-            reader = csv.DictReader(handle)
-            header = reader.fieldnames or []
-            wanted = ["pct_gait_cycle"] + [c for mean, sd, _ in _COLUMNS.values() for c in (mean, sd)]
-            missing = [c for c in wanted if c not in header]
-            if missing:
-                raise GaitDataError(f"{csv_path}: missing column {', '.join(missing)}; required: {', '.join(wanted)}")
-            rows = [(reader.line_num, row) for row in reader]
-    except FileNotFoundError:
-        raise GaitDataError(f"{csv_path}: file not found; expected the Winter ensemble CSV") from None
-    except UnicodeDecodeError:
-        raise GaitDataError(f"{csv_path}: not a text file; expected the Winter ensemble CSV") from None
+    wanted = ["pct_gait_cycle"] + [c for mean, sd, _ in _COLUMNS.values() for c in (mean, sd)]
+    rows = read_csv_rows(csv_path, wanted, "the Winter ensemble CSV")
     if len(rows) != N_SAMPLES:
         raise GaitDataError(f"{csv_path}: {len(rows)} data rows; the ensemble has {N_SAMPLES} (0..98 % in 2 % steps)")
     columns = {c: np.array([_number(csv_path, n, row, c) for n, row in rows]) for c in wanted}
