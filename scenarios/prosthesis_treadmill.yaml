@@ -3,8 +3,10 @@
 # motion. The thigh IMU and the 12-bit knee encoder (Sensors.fmu) feed the hip-feature state machine
 # (100 Hz) and the speed-limited PID (1 kHz), which drives the BLDC + 1:22.4 + 15 mm ball screw
 # (Actuator.fmu). The subject's recorded knee is the reference (seed 001 Table 3, Fig. 18): RMSE overall and
-# per phase, raw and with the stance offset removed, over strides 2-10 (the FSM learns the hip features
-# in the first stride). Run: kneecosim run scenarios/prosthesis_treadmill.yaml
+# per phase, raw and with one constant offset removed, over strides 2-10 (the FSM learns the hip features
+# in the first stride). The PID keeps KneePid's defaults, the "paper-style" PID (seed 001 gives no gains):
+# `kneecosim analyze scenarios/prosthesis_treadmill.yaml` reports its margins and a retuned one.
+# Run: kneecosim run scenarios/prosthesis_treadmill.yaml
 # Speeds: kneecosim sweep scenarios/sweeps/prosthesis_speeds.yaml
 name: prosthesis_treadmill
 description: Seed 001 four-bar rig, Fukuchi WBDS01 T01 (0.49 m/s), FSM + PID + actuator, 10 strides
