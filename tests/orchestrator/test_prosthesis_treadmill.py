@@ -11,9 +11,12 @@ import numpy as np
 import pytest
 import yaml
 
+from kneecosim.gait import shipped_trials
 from orchestrator import paths
 from orchestrator.cli import main
+from orchestrator.master import run_master
 from orchestrator.recording import read_run
+from orchestrator.scenario import load_scenario
 
 SCENARIO = paths.ROOT / "scenarios" / "prosthesis_treadmill.yaml"
 SPEEDS = paths.ROOT / "scenarios" / "sweeps" / "prosthesis_speeds.yaml"
@@ -102,3 +105,21 @@ def test_trajectory_pid_gains_are_the_ones_the_loop_analysis_retunes(tmp_path: P
     assert params["Kd"] == pytest.approx(retuned["Kd"], abs=1e-3)
     assert params["Kv"] == pytest.approx(summary["model"]["pwm_per_knee_speed_s_per_rad"], rel=1e-3)
     assert retuned["phase_margin_deg"] >= 60.0 and retuned["gain_margin_db"] >= 10.0
+
+
+@pytest.mark.parametrize(("subject", "trial"), shipped_trials())
+def test_fsm_sequence_in_the_closed_loop_on_every_shipped_trial(subject: str, trial: str) -> None:
+    """Through the IMU model (tilt 2-7° off the thigh in walking) and the moving prosthesis: one
+    stance -> swing flexion -> swing extension -> stance cycle per stride on every shipped trial."""
+    sets = [
+        f"gait.trial.subject={subject}",
+        f"gait.trial.trial={trial}",
+        "duration.strides=4",
+        "recording.select=[fsm]",
+    ]
+    result = run_master(load_scenario(SCENARIO, sets))
+    assert result.error is None
+    ports, values = result.channels["fsm"]
+    state = np.round(values[:, [p.name for p in ports].index("state")]).astype(int)
+    changes = "".join(str(v) for v in state[np.r_[True, np.diff(state) != 0]])
+    assert changes in ("0" + "120" * 4, "0" + "120" * 3 + "1", "0" + "120" * 3 + "12"), changes
