@@ -35,6 +35,21 @@ class RunOutcome:
     summary: dict[str, Any]
 
 
+def _signals(result: RunResult) -> dict[str, np.ndarray]:
+    """Every recorded output by 'component.port'."""
+    return {
+        f"{comp}.{port.name}": values[:, k]
+        for comp, (ports, values) in result.channels.items()
+        for k, port in enumerate(ports)
+    }
+
+
+def _stride_s(scenario: Scenario) -> float | None:
+    """Stride duration of the scenario's (first) gait reference, the unit of stride windows."""
+    gaits = [s for s in scenario.sources.values() if isinstance(s, GaitSource)]
+    return gaits[0].stride_s if gaits else None
+
+
 def _summary(scenario: Scenario, result: RunResult) -> dict[str, Any]:
     spec = scenario.spec
     summary: dict[str, Any] = {
@@ -63,13 +78,7 @@ def _summary(scenario: Scenario, result: RunResult) -> dict[str, Any]:
     }
     if result.error is not None:
         return summary
-    signals = {
-        f"{comp}.{port.name}": values[:, k]
-        for comp, (ports, values) in result.channels.items()
-        for k, port in enumerate(ports)
-    }
-    gaits = [s for s in scenario.sources.values() if isinstance(s, GaitSource)]
-    stride_s = gaits[0].stride_s if gaits else None
+    signals, stride_s = _signals(result), _stride_s(scenario)
     for metric in spec.metrics:
         summary["metrics"].update(evaluate(metric, result.times_s, signals, stride_s))
     return summary
@@ -108,13 +117,7 @@ def _write(scenario: Scenario, result: RunResult, folder: Path) -> dict[str, Any
     (folder / "scenario.resolved.yaml").write_text(resolved, encoding="utf-8")
     (folder / "summary.json").write_text(json.dumps(summary, indent=2, sort_keys=True) + "\n", encoding="utf-8")
     if result.error is None:
-        signals = {
-            f"{comp}.{port.name}": values[:, k]
-            for comp, (ports, values) in result.channels.items()
-            for k, port in enumerate(ports)
-        }
-        gaits = [s for s in scenario.sources.values() if isinstance(s, GaitSource)]
-        stride_s = gaits[0].stride_s if gaits else None
+        signals, stride_s = _signals(result), _stride_s(scenario)
         for metric in scenario.spec.metrics:
             if isinstance(metric, GaitPhaseRmseMetric):
                 write_phase_table(metric, summary["metrics"], folder / f"{metric.name}.csv")
