@@ -35,7 +35,7 @@ def validation() -> Validation:
 
 def test_model_matches_the_cosimulation_within_1_db_and_5_deg(validation: Validation) -> None:
     """Acceptance: every excited line in [0.1 Hz, 1/(10 H)] within 1 dB, 5 deg, coherence > 0.95.
-    Measured: 0.046 dB, 0.76 deg (the 0.1 Hz line: the PID integrator's transient, 0.40 deg with one more
+    Measured: 0.043 dB, 0.73 deg (the 0.1 Hz line: the PID integrator's transient, 0.40 deg with one more
     settling period), coherence >= 0.9999, 25 lines 0.1-99.9 Hz."""
     est = validation.estimates
     band = (est.f_hz >= 0.1 - 1e-12) & (est.f_hz <= 1.0 / (10.0 * validation.step_s) + 1e-9)
@@ -50,7 +50,7 @@ def test_model_matches_the_cosimulation_within_1_db_and_5_deg(validation: Valida
 
 def test_loop_gain_with_encoder_delay_matches_too(validation: Validation) -> None:
     """The PID's loop gain C_y z^-1 P measured at the injection point agrees as well: the one-sample encoder
-    latency and KneePid's discrete form are right (measured 0.05 dB, 0.16 deg)."""
+    latency and KneePid's discrete form are right (measured 0.058 dB, 0.09 deg)."""
     assert validation.loop is not None and validation.loop_delay == 1
     band = validation.loop.within(validation.acceptance_hz)
     assert np.all(np.abs(band.error_db) < 1.0) and np.all(np.abs(band.error_deg) < 5.0)
