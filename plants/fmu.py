@@ -11,6 +11,7 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import math
+import os
 import shutil
 import tempfile
 from collections.abc import Callable, Mapping, Sequence
@@ -19,7 +20,7 @@ from pathlib import Path
 from typing import TypeVar
 
 import numpy as np
-from fmpy import extract, read_model_description
+from fmpy import extract
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (
     FMU2Slave,
@@ -30,6 +31,8 @@ from fmpy.fmi2 import (
 )
 from fmpy.logging import addLoggerProxy
 from fmpy.model_description import ModelDescription, ScalarVariable
+
+from plants.fmu_archive import FmuArchiveError, check_fmu_archive
 
 _STATUS = ("OK", "Warning", "Discard", "Error", "Fatal", "Pending")
 _LIBC = ctypes.CDLL(None)
@@ -43,6 +46,34 @@ _T = TypeVar("_T")
 
 class FmuError(RuntimeError):
     """An FMU call failed; the message names the FMU, the call and what the FMU logged."""
+
+
+class FMU2SlaveUnloading(FMU2Slave):
+    """fmpy's FMU2Slave, but unloading the library when its FMI entry points cannot be resolved.
+
+    (fmpy keeps the library mapped after a failed symbol look-up; the name must start with FMU2,
+    fmpy picks the fmi2 prefix of the entry points from the class name.)
+    """
+
+    def _loadFunctions(self) -> None:
+        try:
+            super()._loadFunctions()
+        except BaseException:
+            self.freeLibrary()
+            raise
+
+
+def _cwd() -> str | None:
+    """The working directory, or None when it no longer exists."""
+    try:
+        return os.getcwd()
+    except OSError:
+        return None
+
+
+def _one_line(exc: BaseException) -> str:
+    """An exception's text on one line (fmpy and the loader may report over several)."""
+    return "; ".join(part.strip() for part in str(exc).splitlines() if part.strip()) or type(exc).__name__
 
 
 @dataclass(frozen=True)
@@ -108,33 +139,87 @@ class FmuHandle:
     def __init__(self, fmu_path: Path, instance_name: str, *, unzip_dir: Path | None = None) -> None:
         self.path = Path(fmu_path)
         self.instance_name = instance_name
-        self.model_description: ModelDescription = read_model_description(str(self.path))
-        self.variables = describe(self.model_description)
         self.messages: list[str] = []
         self._owns_dir = unzip_dir is None
-        self._dir = Path(tempfile.mkdtemp(prefix=f"kneecosim-{instance_name}-")) if unzip_dir is None else unzip_dir
-        extract(str(self.path), unzipdir=str(self._dir))
+        self._dir: Path | None = unzip_dir
+        self._slave: FMU2Slave | None = None
+        self._alive = False
+        cwd = _cwd()
+        try:
+            self._open()
+        except BaseException:
+            # Whatever failed (a broken FMU, Ctrl-C, SIGTERM raised as an exception), nothing stays
+            # behind: fmpy leaves the process in binaries/<platform> when the library does not load.
+            if cwd is not None:
+                with contextlib.suppress(OSError):
+                    os.chdir(cwd)
+            self._release()
+            raise
+
+    def _open(self) -> None:
+        """Check the archive, unpack it, load the binary and instantiate (the failable part of __init__)."""
+        try:
+            info = check_fmu_archive(self.path)
+        except FmuArchiveError as exc:
+            raise FmuError(str(exc)) from exc
+        self.model_description: ModelDescription = info.model_description
+        self.variables = describe(self.model_description)
+        if self._dir is None:
+            self._dir = Path(tempfile.mkdtemp(prefix=f"kneecosim-{self.instance_name}-"))
+        try:
+            extract(str(self.path), unzipdir=str(self._dir))
+        except Exception as exc:  # disk full, a member damaged after the check
+            raise FmuError(f"'{self.path}': cannot be unpacked into {self._dir}: {_one_line(exc)}") from exc
         self._callbacks = fmi2CallbackFunctions()
         self._logger_ref = fmi2CallbackLoggerTYPE(self._log)
         self._callbacks.logger = self._logger_ref
         self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(_LIBC.calloc)
         self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(_LIBC.free)
         addLoggerProxy(ctypes.byref(self._callbacks))
-        md = self.model_description
-        self._slave = FMU2Slave(
-            guid=md.guid,
-            unzipDirectory=str(self._dir),
-            modelIdentifier=md.coSimulation.modelIdentifier,
-            instanceName=instance_name,
-        )
-        self._call("instantiate", lambda: self._slave.instantiate(callbacks=self._callbacks))
-        self._component = self._slave.component
-        self._do_step = self._slave.dll.fmi2DoStep
-        self._set_real = self._slave.dll.fmi2SetReal
-        self._get_real = self._slave.dll.fmi2GetReal
+        try:
+            slave = FMU2SlaveUnloading(
+                guid=self.model_description.guid,
+                unzipDirectory=str(self._dir),
+                modelIdentifier=info.model_identifier,
+                instanceName=self.instance_name,
+            )
+        except Exception as exc:  # not a loadable library, or FMI entry points missing
+            raise FmuError(
+                f"{self.instance_name} ({self.path.name}): cannot load {info.binary}: {_one_line(exc)}"
+            ) from exc
+        self._slave = slave
+        self._call("instantiate", lambda: slave.instantiate(callbacks=self._callbacks))
+        self._alive = True
+        self._component = slave.component
+        self._do_step = slave.dll.fmi2DoStep
+        self._set_real = slave.dll.fmi2SetReal
+        self._get_real = slave.dll.fmi2GetReal
         # fmpy declared argtypes/restype of these entry points; calling them directly skips the
         # per-call list conversions of FMU2Slave.setReal/getReal.
-        self._alive = True
+
+    def _release(self) -> None:
+        """Free the instance and unload the library (whichever exist), then delete an unpack folder we made."""
+        slave, self._slave = self._slave, None
+        alive, self._alive = self._alive, False
+        try:
+            if slave is not None:
+                if alive:
+                    with contextlib.suppress(Exception):
+                        slave.terminate()
+                if slave.component is not None:
+                    slave.freeInstance()  # also unloads the library
+                else:
+                    slave.freeLibrary()
+        finally:
+            if self._owns_dir and self._dir is not None:
+                shutil.rmtree(self._dir, ignore_errors=True)
+
+    @property
+    def _fmu(self) -> FMU2Slave:
+        """The loaded FMU; after close() a clear FmuError instead of a call into an unloaded library."""
+        if self._slave is None:
+            raise FmuError(f"{self.instance_name} ({self.path.name}): the FMU is closed")
+        return self._slave
 
     # ---- logging and errors
 
@@ -176,23 +261,23 @@ class FmuHandle:
             vr = [info.value_reference]
             what = f"setting {name}"
             if info.type == "Real":
-                self._call(what, self._slave.setReal, vr, [float(value)])
+                self._call(what, self._fmu.setReal, vr, [float(value)])
             elif info.type == "Boolean":
-                self._call(what, self._slave.setBoolean, vr, [bool(value)])
+                self._call(what, self._fmu.setBoolean, vr, [bool(value)])
             elif info.type == "Enumeration" and isinstance(value, str):
-                self._call(what, self._slave.setInteger, vr, [dict(info.enum_items)[value]])
+                self._call(what, self._fmu.setInteger, vr, [dict(info.enum_items)[value]])
             else:
-                self._call(what, self._slave.setInteger, vr, [int(value)])
+                self._call(what, self._fmu.setInteger, vr, [int(value)])
 
     def get_value(self, name: str) -> float:
         info = self.variables[name]
         vr = [info.value_reference]
         what = f"getting {name}"
         if info.type == "Real":
-            return float(self._call(what, self._slave.getReal, vr)[0])
+            return float(self._call(what, self._fmu.getReal, vr)[0])
         if info.type == "Boolean":
-            return float(self._call(what, self._slave.getBoolean, vr)[0])
-        return float(self._call(what, self._slave.getInteger, vr)[0])
+            return float(self._call(what, self._fmu.getBoolean, vr)[0])
+        return float(self._call(what, self._fmu.getInteger, vr)[0])
 
     # ---- lifecycle
 
@@ -203,11 +288,11 @@ class FmuHandle:
 
     def enter_initialization(self, start_time: float, stop_time: float | None = None) -> None:
         """setupExperiment and enter initialization mode: inputs may still change, outputs follow."""
-        self._call("fmi2SetupExperiment", lambda: self._slave.setupExperiment(startTime=start_time, stopTime=stop_time))
-        self._call("fmi2EnterInitializationMode", self._slave.enterInitializationMode)
+        self._call("fmi2SetupExperiment", lambda: self._fmu.setupExperiment(startTime=start_time, stopTime=stop_time))
+        self._call("fmi2EnterInitializationMode", self._fmu.enterInitializationMode)
 
     def exit_initialization(self) -> None:
-        self._call("fmi2ExitInitializationMode", self._slave.exitInitializationMode)
+        self._call("fmi2ExitInitializationMode", self._fmu.exitInitializationMode)
 
     def buffer(self, names: Sequence[str]) -> RealBuffer:
         """A fixed set of Real variables with preallocated values, for push/pull every step."""
@@ -244,29 +329,23 @@ class FmuHandle:
         return status
 
     def get_state(self) -> object:
-        return self._call("fmi2GetFMUstate", self._slave.getFMUState)
+        return self._call("fmi2GetFMUstate", self._fmu.getFMUState)
 
     def set_state(self, state: object) -> None:
-        self._call("fmi2SetFMUstate", self._slave.setFMUState, state)
+        self._call("fmi2SetFMUstate", self._fmu.setFMUState, state)
 
     def free_state(self, state: object) -> None:
-        self._call("fmi2FreeFMUstate", self._slave.freeFMUState, state)
+        self._call("fmi2FreeFMUstate", self._fmu.freeFMUState, state)
 
     def serialize_state(self, state: object) -> bytes:
-        return bytes(self._call("fmi2SerializeFMUstate", self._slave.serializeFMUState, state))
+        return bytes(self._call("fmi2SerializeFMUstate", self._fmu.serializeFMUState, state))
 
     def deserialize_state(self, blob: bytes) -> object:
-        return self._call("fmi2DeSerializeFMUstate", self._slave.deserializeFMUState, blob)
+        return self._call("fmi2DeSerializeFMUstate", self._fmu.deserializeFMUState, blob)
 
     def close(self) -> None:
-        """Terminate (when possible), free the instance and delete the unpacked FMU."""
-        if self._alive:
-            self._alive = False
-            with contextlib.suppress(Exception):
-                self._slave.terminate()
-            self._slave.freeInstance()
-        if self._owns_dir:
-            shutil.rmtree(self._dir, ignore_errors=True)
+        """Terminate (when possible), free the instance and delete the unpacked FMU; a second call is harmless."""
+        self._release()
 
     def __enter__(self) -> FmuHandle:
         return self

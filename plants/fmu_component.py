@@ -23,18 +23,22 @@ class FmuComponent(Component):
     ) -> None:
         self.name = name
         self.handle = FmuHandle(fmu_path, name)
-        self._parameters = dict(parameters)
-        self._stop_time = stop_time
-        reals = [v for v in self.handle.variables.values() if v.type == "Real"]
-        self.inputs = tuple(Port(v.name, v.unit or "1", v.description) for v in reals if v.causality == "input")
-        self.outputs = tuple(Port(v.name, v.unit or "1", v.description) for v in reals if v.causality == "output")
-        # Direct feedthrough: some output depends on an input at the same instant (ModelStructure;
-        # a missing dependency list means "depends on everything").
-        self.feedthrough = any(
-            u.dependencies is None or len(u.dependencies) > 0 for u in self.handle.model_description.outputs
-        )
-        self._in = self.handle.buffer([p.name for p in self.inputs])
-        self._out = self.handle.buffer([p.name for p in self.outputs])
+        try:
+            self._parameters = dict(parameters)
+            self._stop_time = stop_time
+            reals = [v for v in self.handle.variables.values() if v.type == "Real"]
+            self.inputs = tuple(Port(v.name, v.unit or "1", v.description) for v in reals if v.causality == "input")
+            self.outputs = tuple(Port(v.name, v.unit or "1", v.description) for v in reals if v.causality == "output")
+            # Direct feedthrough: some output depends on an input at the same instant (ModelStructure;
+            # a missing dependency list means "depends on everything").
+            self.feedthrough = any(
+                u.dependencies is None or len(u.dependencies) > 0 for u in self.handle.model_description.outputs
+            )
+            self._in = self.handle.buffer([p.name for p in self.inputs])
+            self._out = self.handle.buffer([p.name for p in self.outputs])
+        except BaseException:  # the handle owns an unpacked FMU and a loaded library: release them
+            self.handle.close()
+            raise
 
     def initialize(self, t0: float, inputs: np.ndarray) -> None:
         self.enter_initialization(t0, inputs)
