@@ -11,9 +11,10 @@ from kneecosim.gait.errors import GaitDataError
 
 def read_csv_rows(path: Path, required: Sequence[str], what: str) -> list[tuple[int, dict[str, str]]]:
     """(line number, row) of every data row; `required` columns must be in the header, `what` names the
-    table in error messages (e.g. "a strides table (CSV)")."""
+    table in error messages (e.g. "a strides table (CSV)"). A UTF-8 byte-order mark (spreadsheet exports
+    write one) is dropped, so that it does not become part of the first column's name."""
     try:
-        with path.open(newline="", encoding="utf-8") as handle:
+        with path.open(newline="", encoding="utf-8-sig") as handle:
             reader = csv.DictReader(handle)
             header = reader.fieldnames or []
             missing = [c for c in required if c not in header]

@@ -8,9 +8,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from gait_support import expect_gait_error
 
 from kneecosim.gait import (
-    GaitDataError,
     WbdsTrial,
     find_toe_off,
     load_shipped_trial,
@@ -215,25 +215,14 @@ def test_thigh_angle_range(shipped_sides: list[WbdsTrial]) -> None:
 # --- bad input --------------------------------------------------------------------------------------
 
 
-def _expect_error(match_parts: list[str], call: object) -> GaitDataError:
-    assert callable(call)
-    with pytest.raises(GaitDataError) as info:
-        call()
-    message = str(info.value)
-    assert "\n" not in message
-    for part in match_parts:
-        assert part in message, (part, message)
-    assert isinstance(info.value, ValueError)
-    assert info.value.__cause__ is None
-    return info.value
 
 
 def test_missing_file(tmp_path: Path) -> None:
     ang, knt = _copy_pair(tmp_path)
     missing = tmp_path / "nothere_ang.txt"
-    _expect_error([str(missing), "not found"], lambda: _load(missing, knt))
+    expect_gait_error(lambda: _load(missing, knt), str(missing), "not found")
     missing_knt = tmp_path / "nothere_knt.txt"
-    _expect_error([str(missing_knt)], lambda: _load(ang, missing_knt))
+    expect_gait_error(lambda: _load(ang, missing_knt), str(missing_knt))
 
 
 def test_missing_column(tmp_path: Path) -> None:
@@ -244,7 +233,7 @@ def test_missing_column(tmp_path: Path) -> None:
         return ["\t".join(f for i, f in enumerate(line.split("\t")) if i != j) for line in lines]
 
     _rewrite(ang, drop_knee)
-    _expect_error([str(ang), "RKneeAngleZ", "missing column"], lambda: _load(ang, knt))
+    expect_gait_error(lambda: _load(ang, knt), str(ang), "RKneeAngleZ", "missing column")
     # The left side does not need that column.
     assert load_wbds_trial(ang, knt, mass_kg=70, stride_s=1, side="L").side == "L"
 
@@ -252,7 +241,7 @@ def test_missing_column(tmp_path: Path) -> None:
 def test_wrong_row_count(tmp_path: Path) -> None:
     ang, knt = _copy_pair(tmp_path)
     _rewrite(knt, lambda lines: lines[:-1])
-    _expect_error([str(knt), "100 data rows", "101"], lambda: _load(ang, knt))
+    expect_gait_error(lambda: _load(ang, knt), str(knt), "100 data rows", "101")
 
 
 def test_non_numeric_value(tmp_path: Path) -> None:
@@ -265,7 +254,7 @@ def test_non_numeric_value(tmp_path: Path) -> None:
         return [*lines[:10], "\t".join(fields), *lines[11:]]
 
     _rewrite(knt, spoil)
-    _expect_error([str(knt), "RGRFY", "line 11", "not a number"], lambda: _load(ang, knt))
+    expect_gait_error(lambda: _load(ang, knt), str(knt), "RGRFY", "line 11", "not a number")
 
 
 def test_time_column_must_be_percent_of_cycle(tmp_path: Path) -> None:
@@ -275,25 +264,25 @@ def test_time_column_must_be_percent_of_cycle(tmp_path: Path) -> None:
         return [lines[0]] + [f"{i / 100}\t" + ln.split("\t", 1)[1] for i, ln in enumerate(lines[1:])]
 
     _rewrite(ang, fractions)
-    _expect_error([str(ang), "Time", "0, 1, ..., 100"], lambda: _load(ang, knt))
+    expect_gait_error(lambda: _load(ang, knt), str(ang), "Time", "0, 1, ..., 100")
 
 
 @pytest.mark.parametrize("mass", [0.0, -70.0, float("nan"), float("inf"), "70", None, True])
 def test_bad_mass(tmp_path: Path, mass: object) -> None:
     ang, knt = _copy_pair(tmp_path)
-    _expect_error([str(ang), "mass_kg", "positive"], lambda: _load(ang, knt, mass_kg=mass))
+    expect_gait_error(lambda: _load(ang, knt, mass_kg=mass), str(ang), "mass_kg", "positive")
 
 
 @pytest.mark.parametrize("stride", [0.0, -1.0, float("nan")])
 def test_bad_stride(tmp_path: Path, stride: float) -> None:
     ang, knt = _copy_pair(tmp_path)
-    _expect_error([str(ang), "stride_s", "positive"], lambda: _load(ang, knt, stride_s=stride))
+    expect_gait_error(lambda: _load(ang, knt, stride_s=stride), str(ang), "stride_s", "positive")
 
 
 @pytest.mark.parametrize("side", ["X", "r", "", "Right"])
 def test_bad_side(tmp_path: Path, side: str) -> None:
     ang, knt = _copy_pair(tmp_path)
-    _expect_error([str(ang), "side", "'R' or 'L'"], lambda: _load(ang, knt, side=side))
+    expect_gait_error(lambda: _load(ang, knt, side=side), str(ang), "side", "'R' or 'L'")
 
 
 def test_force_that_never_reaches_zero(tmp_path: Path) -> None:
@@ -309,10 +298,10 @@ def test_force_that_never_reaches_zero(tmp_path: Path) -> None:
         return out
 
     _rewrite(knt, constant_force)
-    _expect_error([str(knt), "RGRFY", "toe-off"], lambda: _load(ang, knt))
+    expect_gait_error(lambda: _load(ang, knt), str(knt), "RGRFY", "toe-off")
 
 
 def test_not_a_text_file(tmp_path: Path) -> None:
     ang, knt = _copy_pair(tmp_path)
     ang.write_bytes(b"\xff\xfe\x00\x01" * 50)
-    _expect_error([str(ang), "not a text file"], lambda: _load(ang, knt))
+    expect_gait_error(lambda: _load(ang, knt), str(ang), "not a text file")
