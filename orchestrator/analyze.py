@@ -18,7 +18,7 @@ from orchestrator.errors import ScenarioError
 from orchestrator.freqresp import Validation, validate
 from orchestrator.knee_loop import KneeLoop, build_drive, default_operating_point, find_knee_loop, fmu_component
 from orchestrator.loop_plots import plot_bode, plot_freqresp, plot_steps
-from orchestrator.result_folder import atomic_folder
+from orchestrator.result_folder import claim
 from orchestrator.scenario import Scenario, load_scenario
 from orchestrator.scenario_schema import MultisineSignal, SignalSourceConfig
 from plants.knee_drive_linear import NEGLECTED, STATES, KneeDrive, continuous, discrete_cosim
@@ -42,6 +42,7 @@ class AnalysisOptions:
     pwm_max: float = 255.0
     validation: Path | None = None  # default: the scenario itself when it has a multisine, else DEFAULT_VALIDATION
     validate: bool = True
+    controller_dirs: tuple[Path, ...] = ()  # --controllers: also for the validation scenario's controllers
 
 
 @dataclass(frozen=True)
@@ -128,7 +129,7 @@ def _validation_scenario(scenario: Scenario, loop: KneeLoop, options: AnalysisOp
     path = options.validation or DEFAULT_VALIDATION
     if Path(path).resolve() == Path(scenario.file).resolve():
         return scenario
-    base = load_scenario(path)
+    base = load_scenario(path, controller_dirs=list(options.controller_dirs))
     act, leg = fmu_component(base, "Actuator"), fmu_component(base, "Leg")
     if act is None or leg is None:
         raise ScenarioError(str(path), "components", "the validation scenario needs an Actuator and a Leg FMU")
@@ -138,7 +139,7 @@ def _validation_scenario(scenario: Scenario, loop: KneeLoop, options: AnalysisOp
         for k, v in scenario.fmus[loop.leg].parameters.items()
         if k not in _OPERATING_POINT_PARAMETERS
     ]
-    return load_scenario(path, overrides=sets)
+    return load_scenario(path, overrides=sets, controller_dirs=list(options.controller_dirs))
 
 
 def _write_lines(validation: Validation, path: Path) -> None:
@@ -224,9 +225,21 @@ def _summary(
     }
 
 
-def analyze(scenario: Scenario, options: AnalysisOptions, output_dir: Path | None = None) -> AnalysisOutcome:
-    """Build the model, analyze the scenario's PID and a retuned one, validate, write the folder atomically."""
+def analyze(
+    scenario: Scenario, options: AnalysisOptions, output_dir: Path | None = None, wait: bool = False
+) -> AnalysisOutcome:
+    """Build the model, analyze the scenario's PID and a retuned one, validate, write the folder atomically
+    (claimed before anything is computed, so a folder that may not be written is refused at once)."""
     _check_options(scenario, options)
+    out = output_dir or output_folder(scenario)
+    origin = "--out" if output_dir is not None else f"{scenario.output_origin} + '_analysis'"
+    with claim(out, origin, "analysis", [scenario.file], wait=wait) as folder:
+        summary = _analyze_into(scenario, options, folder.partial)
+        written = folder.commit()
+    return AnalysisOutcome(written, summary)
+
+
+def _analyze_into(scenario: Scenario, options: AnalysisOptions, folder: Path) -> dict[str, Any]:
     loop = find_knee_loop(scenario)
     assert loop.gains is not None
     drive = build_drive(scenario, loop, *_operating_point(scenario, loop, options))
@@ -243,17 +256,15 @@ def analyze(scenario: Scenario, options: AnalysisOptions, output_dir: Path | Non
     experiment = _validation_scenario(scenario, loop, options)
     validation = None if experiment is None else (experiment, validate(experiment))
     summary = _summary(scenario, loop, drive, targets, reports, validation)
-    out = output_dir or output_folder(scenario)
-    with atomic_folder(out) as folder:
-        labelled = [("scenario PID", reports[0]), ("retuned PID", reports[1])]
-        plot_bode(plant, labelled, loop.delay_samples, folder / "bode.png")
-        plot_steps(plant, labelled, loop.delay_samples, folder / "step.png")
-        if validation is not None:
-            plot_freqresp(validation[1], folder / "freqresp.png")
-            _write_lines(validation[1], folder / "freqresp.csv")
-        text = json.dumps(_finite(summary), indent=2, sort_keys=True) + "\n"
-        (folder / "analysis.json").write_text(text, encoding="utf-8")
-    return AnalysisOutcome(out, summary)
+    labelled = [("scenario PID", reports[0]), ("retuned PID", reports[1])]
+    plot_bode(plant, labelled, loop.delay_samples, folder / "bode.png")
+    plot_steps(plant, labelled, loop.delay_samples, folder / "step.png")
+    if validation is not None:
+        plot_freqresp(validation[1], folder / "freqresp.png")
+        _write_lines(validation[1], folder / "freqresp.csv")
+    text = json.dumps(_finite(summary), indent=2, sort_keys=True, allow_nan=False) + "\n"
+    (folder / "analysis.json").write_text(text, encoding="utf-8")
+    return summary
 
 
 def _finite(value: Any) -> Any:

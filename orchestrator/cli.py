@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from orchestrator.errors import KneecosimError
+from orchestrator.interrupt import Interrupted, signals_raise
 
 
 def _cmd_build(args: argparse.Namespace) -> int:
@@ -35,11 +36,14 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from orchestrator.run import run_scenario
     from orchestrator.scenario import load_scenario
 
-    scenario = load_scenario(args.scenario, overrides=args.set, output_dir=args.out)
-    outcome = run_scenario(scenario)
+    scenario = load_scenario(args.scenario, overrides=args.set, output_dir=args.out, controller_dirs=args.controllers)
+    outcome = run_scenario(scenario, wait=args.wait, progress=True)
+    undefined = outcome.summary.get("metrics_undefined", {})
     for name, value in outcome.summary["metrics"].items():
         if isinstance(value, float):
             print(f"{name} = {value:.4f}")
+        elif value is None:
+            print(f"{name} = n/a ({undefined.get(name, 'undefined')})")
     print(f"results in {outcome.output_dir}")
     return 0
 
@@ -48,7 +52,7 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
     from orchestrator.analyze import AnalysisOptions, analyze
     from orchestrator.scenario import load_scenario
 
-    scenario = load_scenario(args.scenario, overrides=args.set)
+    scenario = load_scenario(args.scenario, overrides=args.set, controller_dirs=args.controllers)
     options = AnalysisOptions(
         theta0_deg=args.theta0_deg,
         thigh_deg=args.thigh_deg,
@@ -58,8 +62,9 @@ def _cmd_analyze(args: argparse.Namespace) -> int:
         pwm_max=args.pwm_max,
         validation=args.validation,
         validate=not args.no_validation,
+        controller_dirs=tuple(args.controllers or ()),
     )
-    outcome = analyze(scenario, options, output_dir=args.out)
+    outcome = analyze(scenario, options, output_dir=args.out, wait=args.wait)
     s = outcome.summary
     op = s["operating_point"]
     print(
@@ -95,8 +100,8 @@ def _num(value: object, scale: float = 1.0, digits: int = 1) -> str:
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from orchestrator.sweep import load_sweep, run_sweep
 
-    sweep = load_sweep(args.sweep, output_dir=args.out)
-    outcome = run_sweep(sweep, scheduler=args.scheduler, workers=args.workers)
+    sweep = load_sweep(args.sweep, output_dir=args.out, controller_dirs=args.controllers)
+    outcome = run_sweep(sweep, scheduler=args.scheduler, workers=args.workers, wait=args.wait)
     for r in outcome.results:
         shown = [f"{m} = {v:.4f}" for m, v in r.metrics.items() if m in sweep.metrics and isinstance(v, float)]
         detail = r.error if r.error else "  ".join(shown)
@@ -113,6 +118,34 @@ def _cmd_inspect(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_list(args: argparse.Namespace) -> int:
+    from orchestrator.catalog import catalog, format_catalog
+
+    print(format_catalog(catalog()))
+    return 0
+
+
+def _cmd_describe(args: argparse.Namespace) -> int:
+    from orchestrator.catalog import describe_name, format_description
+    from orchestrator.controller_loader import check_folders
+
+    print(format_description(describe_name(args.name, check_folders(args.controllers))))
+    return 0
+
+
+def _controllers_option(p: argparse.ArgumentParser) -> None:
+    """--controllers DIR: a folder of the user's controller modules (only these, the scenario's folder and the
+    project's packages are searched for `class: module:Class`)."""
+    p.add_argument(
+        "--controllers",
+        action="append",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="also look up controller classes (class: module:Class) in DIR; repeatable",
+    )
+
+
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="kneecosim", description="Co-simulation of knee assistive devices.")
     sub = p.add_subparsers(dest="command", required=True)
@@ -124,21 +157,26 @@ def parser() -> argparse.ArgumentParser:
     r = sub.add_parser("run", help="run a scenario and write its result folder")
     r.add_argument("scenario", type=Path)
     r.add_argument("--out", type=Path, default=None, help="result folder (default results/<scenario name>)")
+    r.add_argument("--wait", action="store_true", help="if another run is writing the same folder, wait for it")
     r.add_argument(
         "--set", action="append", default=[], metavar="KEY=VALUE", help="override, e.g. leg.K_h=50 or step_s=5e-4"
     )
+    _controllers_option(r)
     r.set_defaults(fn=_cmd_run)
     s = sub.add_parser("sweep", help="run a scenario at many points on Dask; one folder per point, sweep.csv/.png")
     s.add_argument("sweep", type=Path)
     s.add_argument("--out", type=Path, default=None, help="sweep folder (default: the sweep's output_dir)")
+    s.add_argument("--wait", action="store_true", help="if another sweep is writing the same folder, wait for it")
     s.add_argument("--scheduler", default=None, metavar="ADDRESS", help="existing Dask scheduler, e.g. tcp://host:8786")
     s.add_argument("--workers", type=int, default=None, help="local cluster worker processes (default 2)")
+    _controllers_option(s)
     s.set_defaults(fn=_cmd_sweep)
     a = sub.add_parser(
         "analyze", help="linear knee loop of a scenario: margins, bandwidth, retuned PID, frequency-response check"
     )
     a.add_argument("scenario", type=Path)
     a.add_argument("--out", type=Path, default=None, help="folder (default results/<scenario name>_analysis)")
+    a.add_argument("--wait", action="store_true", help="if another run is writing the same folder, wait for it")
     a.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="scenario override, as for run")
     a.add_argument("--theta0-deg", type=float, default=None, help="knee angle of the operating point")
     a.add_argument("--thigh-deg", type=float, default=None, help="thigh angle from vertical of the operating point")
@@ -148,20 +186,34 @@ def parser() -> argparse.ArgumentParser:
     a.add_argument("--pwm-max", type=float, default=255.0, help="PWM the typical step may ask for (255)")
     a.add_argument("--validation", type=Path, default=None, help="frequency-response scenario to validate with")
     a.add_argument("--no-validation", action="store_true", help="skip the frequency-response co-simulation")
+    _controllers_option(a)
     a.set_defaults(fn=_cmd_analyze)
     i = sub.add_parser("inspect", help="list the channels, signals, duration and metrics of a run log")
     i.add_argument("log", type=Path)
     i.set_defaults(fn=_cmd_inspect)
+    ls = sub.add_parser("list", help="built FMUs, controllers, component kinds, signal types and metric kinds")
+    ls.set_defaults(fn=_cmd_list)
+    d = sub.add_parser("describe", help="ports and parameters (unit, range, source) of an FMU or a controller")
+    d.add_argument("name", help="FMU name (Leg), path to a .fmu, or controller module:Class (or its class name)")
+    _controllers_option(d)
+    d.set_defaults(fn=_cmd_describe)
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
     try:
-        return int(args.fn(args))
+        with signals_raise():  # Ctrl-C and SIGTERM unwind: every command cleans up what it made
+            return int(args.fn(args))
     except KneecosimError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except Interrupted as exc:
+        print(exc.message(), file=sys.stderr)
+        return exc.exit_code
+    except KeyboardInterrupt:  # Ctrl-C outside the handler's reach (before it was installed)
+        print("interrupted; nothing written", file=sys.stderr)
+        return 130
     except BrokenPipeError:  # output piped into `head` and the like
         sys.stderr.close()
         return 0

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import difflib
 import re
+from collections.abc import Iterable, Mapping
+from typing import Protocol
 
 _CONTROL = re.compile(r"[\x00-\x1f\x7f]")
 
@@ -12,6 +15,25 @@ def one_line(text: str) -> str:
     return _CONTROL.sub(
         lambda m: {"\n": "\\n", "\r": "\\r", "\t": "\\t"}.get(m.group(), f"\\x{ord(m.group()):02x}"), text
     )
+
+
+def did_you_mean(name: str, allowed: Iterable[str], notes: Mapping[str, str] | None = None) -> str:
+    """' (did you mean X?)' naming the allowed name closest to a misspelt one (case ignored; others only
+    when as close), or '' when none is close; `notes` adds words after a suggestion, e.g. {'K_h': 'an
+    input'}. One helper so that every unknown-name error suggests the same way."""
+    by_folded: dict[str, str] = {}
+    for option in allowed:
+        by_folded.setdefault(option.casefold(), option)
+    if not name or name in by_folded.values():
+        return ""
+    matches = difflib.get_close_matches(name.casefold(), list(by_folded), n=3, cutoff=0.6)
+    if not matches:
+        return ""
+    score = [difflib.SequenceMatcher(None, name.casefold(), m).ratio() for m in matches]
+    matches = [m for m, r in zip(matches, score, strict=True) if r >= score[0] - 0.05]  # as close as the best
+    shown = [by_folded[m] + (f" ({notes[by_folded[m]]})" if notes and by_folded[m] in notes else "") for m in matches]
+    listed = shown[0] if len(shown) == 1 else ", ".join(shown[:-1]) + " or " + shown[-1]
+    return f" (did you mean {listed}?)"
 
 
 class KneecosimError(Exception):
@@ -34,3 +56,9 @@ class ScenarioError(KneecosimError):
 
 class RunError(KneecosimError):
     """A run that started and then failed (FMU error, non-finite signal); results say so."""
+
+
+class Checker(Protocol):
+    """Makes the one-line error of a field (a key path) of the file being loaded, with its line."""
+
+    def fail(self, path: tuple[object, ...], problem: str) -> ScenarioError: ...

@@ -21,6 +21,7 @@ half point, values exchanged between the halves), recursively down to the minimu
 from __future__ import annotations
 
 import ctypes
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -28,6 +29,7 @@ import numpy as np
 from kneecosim.component import Controller, Port
 from orchestrator import core
 from orchestrator.errors import RunError
+from orchestrator.interrupt import Interrupted
 from orchestrator.scenario import Scenario
 from plants.fmu import FmuError
 from plants.fmu_component import FmuComponent
@@ -35,6 +37,7 @@ from plants.fmu_component import FmuComponent
 _SOURCE_BLOCK = 4096
 _DISCARD = 2
 _INIT_PASSES = 5
+_PROGRESS_TICKS = 1000
 
 
 @dataclass
@@ -87,6 +90,9 @@ class FixedStepMaster:
         except FmuError as exc:
             self.close()
             raise RunError(str(exc)) from None
+        except BaseException:  # an interrupt while FMUs load: release those already loaded
+            self.close()
+            raise
         # Signal vector layout: every output of every block, in a fixed order.
         outputs: list[tuple[str, tuple[Port, ...]]] = [(s.name, s.outputs) for s in self.sources]
         for name in scenario.order:
@@ -178,7 +184,7 @@ class FixedStepMaster:
             self.h,
             int(self.jacobi),
             core.pointer(record, ctypes.POINTER(ctypes.c_double)),
-            self.scenario.spec.recording.decimation,
+            1,  # every tick: the run's result is full rate, decimation applies to the log
             ctypes.byref(why),
         )
         for b in self.fmu_blocks:  # keep the Python view of the inputs in step with the FMU's
@@ -330,16 +336,18 @@ class FixedStepMaster:
             b.fmu.exit_initialization()
             self.y[b.out] = b.fmu.read_outputs()
 
-    def run(self) -> RunResult:
+    def run(self, progress: Callable[[int], None] | None = None) -> RunResult:
+        """Step the whole run, recording every tick (metrics need the full rate; recording.decimation
+        thins only what is written). `progress(k)` is told the tick reached now and then."""
         n, h = self.scenario.n_steps, self.h
-        dec = self.scenario.spec.recording.decimation
-        record = np.zeros((n // dec + 1, self.y.size))
+        record = np.zeros((n + 1, self.y.size))
         block = np.zeros((0, 0))
         block_start = 0
         n_src = sum(len(s.outputs) for s in self.sources)
         pending: tuple[int, str] | None = None
         error: str | None = None
         k = 0
+        chunk_end: int | None = None
         self._core_tick = 0
         try:
             while self.core is not None and k <= n:
@@ -361,8 +369,12 @@ class FixedStepMaster:
                         self.y[:n_src] = block[:, 0]
                     self._initialize()
                 if k < k_end:
+                    chunk_end = k_end  # a signal is handled only once the compiled chunk has returned
                     self._core_chunk(block, block_start, k, k_end, record)
+                    chunk_end = None
                 k = k_end
+                if progress is not None:
+                    progress(min(k, n))
                 if pending is not None and k == block_start + pending[0]:
                     raise RunError(pending[1])
             for k in range(n + 1 if self.core is None else 0):
@@ -380,10 +392,11 @@ class FixedStepMaster:
                     self._initialize()
                 self._evaluate(k, t)
                 self._check_finite(t)
-                if k % dec == 0:
-                    record[k // dec] = self.y
+                record[k] = self.y
                 if k == n:
                     break
+                if progress is not None and k % _PROGRESS_TICKS == 0:
+                    progress(k)
                 due = [b for b in self.fmu_blocks if k % b.period == 0]
                 self._step_fmus(due, t, h)
                 for b in due:
@@ -394,10 +407,15 @@ class FixedStepMaster:
             error = str(exc)
             if self.core is not None:
                 k = min(self._core_tick, n) if self._core_tick else k
-            record = record[: k // dec + (1 if k % dec == 0 and error is None else 0)]
-        times = np.arange(record.shape[0]) * (dec * h)
+            record = record[:k]
+        except Interrupted as exc:
+            exc.t_s = min(chunk_end if chunk_end is not None else k, n) * h
+            raise
+        k = min(k, n)  # the compiled loop's counter ends one past the last tick
+        times = np.arange(record.shape[0]) * h
         channels = {name: (ports, record[:, sl]) for name, (ports, sl) in self.layout.items()}
         calculated = {} if error else {name: c.calculated_parameters() for name, c in self.fmus.items()}
+        # steps_done: base steps completed (equal to scenario.n_steps unless the run stopped early).
         return RunResult(times, channels, calculated, k, error, self.retries)
 
     def close(self) -> None:
@@ -405,10 +423,10 @@ class FixedStepMaster:
             comp.close()
 
 
-def run_master(scenario: Scenario) -> RunResult:
-    """Run a scenario in memory (no files) and release its FMUs."""
+def run_master(scenario: Scenario, progress: Callable[[int], None] | None = None) -> RunResult:
+    """Run a scenario in memory (no files) and release its FMUs, however the run ends."""
     master = FixedStepMaster(scenario)
     try:
-        return master.run()
+        return master.run(progress)
     finally:
         master.close()

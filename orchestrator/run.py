@@ -8,8 +8,11 @@ finalized MCAP and a summary.json whose status says what went wrong.
 from __future__ import annotations
 
 import json
+import math
 import platform
 import sys
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -23,10 +26,13 @@ from orchestrator.master import RunResult, run_master
 from orchestrator.metrics import evaluate, write_phase_table
 from orchestrator.plots import plot_signals
 from orchestrator.recording import Recorder
-from orchestrator.result_folder import atomic_folder
+from orchestrator.result_folder import claim
 from orchestrator.scenario import Scenario
 from orchestrator.scenario_schema import GaitPhaseRmseMetric
 from orchestrator.sources import GaitSource
+
+#: Runs shorter than this (wall time) show no progress bar.
+PROGRESS_DELAY_S = 2.0
 
 
 @dataclass
@@ -50,6 +56,12 @@ def _stride_s(scenario: Scenario) -> float | None:
     return gaits[0].stride_s if gaits else None
 
 
+def _json_numbers(values: dict[str, dict[str, float]]) -> dict[str, dict[str, float | str]]:
+    """FMU-calculated values for JSON: a non-finite one (an FMU's own bug or a degenerate parameter set)
+    is written as its text ('nan', 'inf'), never as bare NaN."""
+    return {c: {k: v if math.isfinite(v) else repr(v) for k, v in d.items()} for c, d in values.items()}
+
+
 def _summary(scenario: Scenario, result: RunResult) -> dict[str, Any]:
     spec = scenario.spec
     summary: dict[str, Any] = {
@@ -61,7 +73,7 @@ def _summary(scenario: Scenario, result: RunResult) -> dict[str, Any]:
         "steps_done": result.steps_done,
         "duration_s": scenario.n_steps * spec.step_s,
         "metrics": {},
-        "calculated_parameters": result.calculated,
+        "calculated_parameters": _json_numbers(result.calculated),
         "gait": {
             name: {
                 "trial": src.reference.trial.name,
@@ -71,6 +83,7 @@ def _summary(scenario: Scenario, result: RunResult) -> dict[str, Any]:
                 "speed_m_s": src.speed_m_s,
                 "toe_off_fraction": src.reference.toe_off_fraction,
                 "closure_mismatch": src.reference.closure_mismatch,
+                "nan_force_rows_as_no_contact": dict(src.reference.trial.nan_force_rows),
             }
             for name, src in scenario.sources.items()
             if isinstance(src, GaitSource)
@@ -79,8 +92,11 @@ def _summary(scenario: Scenario, result: RunResult) -> dict[str, Any]:
     if result.error is not None:
         return summary
     signals, stride_s = _signals(result), _stride_s(scenario)
+    summary["metrics_undefined"] = {}  # metric entry -> why it is null (empty window or phase, no stride)
     for metric in spec.metrics:
-        summary["metrics"].update(evaluate(metric, result.times_s, signals, stride_s))
+        computed = evaluate(metric, result.times_s, signals, stride_s)
+        summary["metrics"].update(computed.values)
+        summary["metrics_undefined"].update(computed.undefined)
     return summary
 
 
@@ -97,12 +113,20 @@ def _selected(scenario: Scenario, result: RunResult) -> dict[str, tuple[tuple[Po
     return out
 
 
+def _logged(scenario: Scenario, result: RunResult) -> tuple[np.ndarray, dict[str, tuple[tuple[Port, ...], np.ndarray]]]:
+    """Times and channels written to the log: recording.select's channels, every `decimation`-th tick
+    (metrics and plots are computed from the full-rate result, whatever the log keeps)."""
+    dec = scenario.spec.recording.decimation
+    channels = {name: (ports, values[::dec]) for name, (ports, values) in _selected(scenario, result).items()}
+    return result.times_s[::dec], channels
+
+
 def _write(scenario: Scenario, result: RunResult, folder: Path) -> dict[str, Any]:
-    channels = _selected(scenario, result)
+    times, channels = _logged(scenario, result)
     recorder = Recorder(folder / "run.mcap", {name: ports for name, (ports, _) in channels.items()})
     try:
         for name, (_, values) in channels.items():
-            recorder.write_block(name, result.times_s, values)
+            recorder.write_block(name, times, values)
         resolved = yaml.safe_dump(scenario.spec.model_dump(mode="json", by_alias=True), sort_keys=False)
         recorder.add_metadata("scenario", {"name": scenario.spec.name, "resolved_yaml": resolved})
         recorder.add_metadata(
@@ -115,7 +139,8 @@ def _write(scenario: Scenario, result: RunResult, folder: Path) -> dict[str, Any
         recorder.close()
     summary = _summary(scenario, result)
     (folder / "scenario.resolved.yaml").write_text(resolved, encoding="utf-8")
-    (folder / "summary.json").write_text(json.dumps(summary, indent=2, sort_keys=True) + "\n", encoding="utf-8")
+    text = json.dumps(summary, indent=2, sort_keys=True, allow_nan=False) + "\n"  # NaN is not JSON
+    (folder / "summary.json").write_text(text, encoding="utf-8")
     if result.error is None:
         signals, stride_s = _signals(result), _stride_s(scenario)
         for metric in scenario.spec.metrics:
@@ -128,13 +153,37 @@ def _write(scenario: Scenario, result: RunResult, folder: Path) -> dict[str, Any
     return summary
 
 
-def run_scenario(scenario: Scenario) -> RunOutcome:
+@contextmanager
+def _progress_bar(scenario: Scenario, enabled: bool) -> Iterator[Callable[[int], None] | None]:
+    """A bar of simulated seconds on stderr (rate and estimated end), shown only on a terminal and only
+    once the run has taken a couple of seconds."""
+    if not enabled or not sys.stderr.isatty():
+        yield None
+        return
+    from tqdm import tqdm
+
+    h = scenario.spec.step_s
+    total = scenario.n_steps * h
+    with tqdm(total=total, unit="s sim", file=sys.stderr, delay=PROGRESS_DELAY_S, dynamic_ncols=True) as bar:
+        bar.bar_format = "{l_bar}{bar}| {n:.1f}/{total:.1f} s sim [{elapsed}<{remaining}, {rate_fmt}]"
+        done = [0]
+
+        def tick(k: int) -> None:
+            bar.update((k - done[0]) * h)
+            done[0] = k
+
+        yield tick
+
+
+def run_scenario(scenario: Scenario, wait: bool = False, progress: bool = False) -> RunOutcome:
     """Run a validated scenario and write its result folder; raises RunError when the run failed
-    (the folder then holds the finalized log and a summary with the error)."""
-    out = scenario.output_dir
-    with atomic_folder(out) as partial:
-        result = run_master(scenario)
-        summary = _write(scenario, result, partial)
+    (the folder then holds the finalized log and a summary with the error). The folder is claimed
+    before the run starts (orchestrator.result_folder): checked, locked, written whole or not at all."""
+    with claim(scenario.output_dir, scenario.output_origin, "run", [scenario.file], wait=wait) as folder:
+        with _progress_bar(scenario, progress) as tick:
+            result = run_master(scenario, tick)
+        summary = _write(scenario, result, folder.partial)
+        out = folder.commit()
     if result.error is not None:
         raise RunError(f"{scenario.file}: run stopped: {result.error} (log and summary in {out})")
     return RunOutcome(out, summary)

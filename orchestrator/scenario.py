@@ -9,22 +9,24 @@ from __future__ import annotations
 
 import copy
 import hashlib
-import importlib
 import itertools
 import math
+import os
 from dataclasses import dataclass, field
 from graphlib import CycleError, TopologicalSorter
 from pathlib import Path
-from typing import Any, get_args
+from typing import Any
 
 import yaml
-from fmpy import read_model_description
 from pydantic import ValidationError
 
 from kneecosim.component import Controller
 from kneecosim.gait import GaitDataError, GaitReference, load_wbds_trial, lookup_trial, trial_paths
-from orchestrator import paths, scenario_schema
-from orchestrator.errors import ScenarioError
+from orchestrator import paths
+from orchestrator.controller_loader import ControllerRefError, check_folders, resolve_class
+from orchestrator.errors import ScenarioError, did_you_mean
+from orchestrator.fmu_values import check_value, variable_hint
+from orchestrator.result_folder import check_inside
 from orchestrator.scenario_schema import (
     ControllerConfig,
     FmuConfig,
@@ -34,9 +36,12 @@ from orchestrator.scenario_schema import (
     SignalSourceConfig,
     parse_connection,
 )
+from orchestrator.scenario_windows import check_windows
+from orchestrator.schema_errors import data_loc, schema_problem
 from orchestrator.sources import GaitSource, SignalSource
 from orchestrator.yaml_lines import line_of, load_with_lines
-from plants.fmu import VariableInfo, check_range, describe
+from plants.fmu import VariableInfo, describe
+from plants.fmu_archive import FmuArchiveError, check_fmu_archive
 
 
 @dataclass
@@ -82,6 +87,7 @@ class Scenario:
     controllers: dict[str, ResolvedController] = field(default_factory=dict)
     periods: dict[str, int] = field(default_factory=dict)  # FMU and controller periods in base steps
     order: list[str] = field(default_factory=list)  # evaluation order of FMUs and controllers
+    output_origin: str = "--out"  # what chose output_dir (option or file:line: field), for messages
 
 
 class _Checker:
@@ -113,21 +119,6 @@ def _parse_override(text: str, file: str) -> tuple[list[str], Any]:
 
 
 _COMPONENT_KEYS = {"kind", "fmu", "parameters", "inputs", "trial", "start_phase", "period_s", "class", "outputs"}
-
-
-def _union_tags() -> set[str]:
-    """Every discriminator value of the scenario format's tagged unions (component kinds, signal types,
-    metric kinds), read from the schema so that a new member needs no edit here."""
-    tags: set[str] = set()
-    for union in (scenario_schema.ComponentConfig, scenario_schema.Signal, scenario_schema.Metric):
-        members, spec = get_args(union)
-        key = spec.discriminator
-        for model in get_args(members):
-            tags.update(str(v) for v in get_args(model.model_fields[key].annotation))
-    return tags
-
-
-_KINDS = _union_tags()
 
 
 def apply_overrides(data: dict[str, Any], overrides: list[str], file: str = "--set") -> dict[str, Any]:
@@ -201,37 +192,6 @@ def _build_source(name: str, cfg: GaitReferenceConfig, chk: _Checker, base: Path
     return GaitSource(name, GaitReference(trial, start_phase=cfg.start_phase), height_m=height, speed_m_s=speed)
 
 
-def _check_value(
-    chk: _Checker, path: tuple[object, ...], info: VariableInfo, value: object
-) -> float | int | bool | str:
-    fmu_type = info.type
-    if fmu_type == "Enumeration":
-        items = dict(info.enum_items)
-        if isinstance(value, str) and value in items:
-            return value
-        if isinstance(value, int) and not isinstance(value, bool) and value in items.values():
-            return value
-        raise chk.fail(path, f"'{value}' is not an item of {info.name}; allowed: {', '.join(items)}")
-    if fmu_type == "Boolean":
-        if not isinstance(value, bool):
-            raise chk.fail(path, f"'{value}' is not a boolean; allowed: true, false")
-        return value
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise chk.fail(path, f"'{value}' is not a number ({info.unit or 'dimensionless'})")
-    try:
-        number = float(value)
-    except OverflowError:
-        raise chk.fail(path, f"{str(value)[:20]}... is too large for a number") from None
-    problem = check_range(info, number)
-    if problem is not None:
-        raise chk.fail(path, f"{value} {problem}")
-    if fmu_type == "Integer":
-        if float(value) != int(value):
-            raise chk.fail(path, f"{value} is not an integer")
-        return int(value)
-    return float(value)
-
-
 def derived_seed(scenario_seed: int, component: str) -> int:
     """Deterministic per-component seed in [0, 2^31 - 1] from the scenario seed and the component name."""
     digest = hashlib.sha256(f"{scenario_seed}:{component}".encode()).digest()
@@ -250,17 +210,17 @@ def _resolve_fmu(
     if path is None:
         raise chk.fail(
             ("components", name, "fmu"),
-            f"unknown FMU '{cfg.fmu}'; allowed: {', '.join(paths.fmu_names())} or a path to a .fmu file",
+            f"unknown FMU '{cfg.fmu}'{did_you_mean(cfg.fmu, paths.fmu_names())}; allowed: "
+            f"{', '.join(paths.fmu_names())} or a path to a .fmu file",
         )
     if not path.is_file():
         hint = " (run `kneecosim build`)" if path.parent == paths.FMU_DIST else ""
         raise chk.fail(("components", name, "fmu"), f"file '{path}' does not exist{hint}")
+
     try:
-        md = read_model_description(str(path))
-    except Exception as exc:
-        raise chk.fail(
-            ("components", name, "fmu"), f"'{path}' is not a readable FMU ({exc.__class__.__name__})"
-        ) from None
+        md = check_fmu_archive(path).model_description  # zip, member paths, XML, co-simulation, binary
+    except FmuArchiveError as exc:
+        raise chk.fail(("components", name, "fmu"), str(exc)) from None
     variables = describe(md)
     feedthrough = frozenset(u.variable.name for u in md.outputs if u.dependencies is None or u.dependencies)
     params = {n: v for n, v in variables.items() if v.causality == "parameter"}
@@ -269,8 +229,8 @@ def _resolve_fmu(
     for pname, value in cfg.parameters.items():
         where = ("components", name, "parameters", pname)
         if pname not in params:
-            kind = f" (it is an {variables[pname].causality})" if pname in variables else ""
-            raise chk.fail(where, f"unknown parameter of {path.name}{kind}; allowed: {', '.join(params)}")
+            hint = variable_hint(pname, variables, "parameter")
+            raise chk.fail(where, f"unknown parameter of {path.name}{hint}; allowed: {', '.join(params)}")
         if isinstance(value, FromSource):
             src, attr = value.from_.split(".")
             if src not in sources or attr not in ("mass_kg", "height_m"):
@@ -278,7 +238,7 @@ def _resolve_fmu(
             value = getattr(sources[src], attr)
             if value is None:
                 raise chk.fail(where, f"'{src}' has no {attr} for this trial; give the value explicitly")
-        resolved_params[pname] = _check_value(chk, where, params[pname], value)
+        resolved_params[pname] = check_value(chk, where, params[pname], value)
     seed_var = params.get("seed")
     if seed_var is not None and seed_var.type == "Integer" and "seed" not in resolved_params:
         # Every random source takes its seed from the scenario: an FMU's `seed` parameter, unless set
@@ -288,38 +248,14 @@ def _resolve_fmu(
     for iname, ivalue in cfg.inputs.items():
         where = ("components", name, "inputs", iname)
         if iname not in inputs:
-            raise chk.fail(where, f"unknown input of {path.name}; allowed: {', '.join(inputs)}")
-        checked = _check_value(chk, where, inputs[iname], ivalue)
+            hint = variable_hint(iname, variables, "input")
+            raise chk.fail(where, f"unknown input of {path.name}{hint}; allowed: {', '.join(inputs)}")
+        checked = check_value(chk, where, inputs[iname], ivalue)
         if inputs[iname].type == "Real":
             resolved_inputs[iname] = float(checked)
         else:  # Boolean/Integer inputs are not routed: their constant is set like a start value
             resolved_params[iname] = checked
     return ResolvedFmu(name, path, resolved_params, resolved_inputs, variables, feedthrough)
-
-
-_TYPE_TAGS = {"bool", "int", "float", "str", "FromSource", "list", "dict"}
-
-
-def _data_loc(data: Any, loc: tuple[Any, ...]) -> tuple[Any, ...]:
-    """A pydantic error location as a path in the user's data: the tags pydantic inserts for unions
-    (the discriminator value after a component or signal, the member type such as 'float') are
-    dropped; real keys, indices and a missing key stay."""
-    out: list[Any] = []
-    node = data
-    tagged: object = None
-    for part in loc:
-        is_tag = isinstance(node, dict) and part in _KINDS and part in (node.get("kind"), node.get("type"))
-        if is_tag and tagged is not node:
-            tagged = node  # the discriminator tag of a tagged union, once per level
-            continue
-        present = (isinstance(node, dict) and part in node) or (
-            isinstance(node, list) and isinstance(part, int) and 0 <= part < len(node)
-        )
-        if not present and (part in _TYPE_TAGS or str(part).startswith(("function-", "union["))):
-            continue  # member of a plain union
-        out.append(part)
-        node = node[part] if present else None
-    return tuple(out)
 
 
 def _period_ticks(chk: _Checker, name: str, period_s: float | None, step_s: float) -> int:
@@ -333,19 +269,20 @@ def _period_ticks(chk: _Checker, name: str, period_s: float | None, step_s: floa
     return ticks
 
 
-def _resolve_controller(name: str, cfg: ControllerConfig, chk: _Checker, step_s: float) -> ResolvedController:
-    where = ("components", name, "class")
-    module_name, _, class_name = cfg.class_.partition(":")
+def _resolve_controller(
+    name: str, cfg: ControllerConfig, chk: _Checker, step_s: float, base: Path, controller_dirs: tuple[Path, ...]
+) -> ResolvedController:
+    """Instantiate a controller from the project's packages, the scenario's folder or a --controllers folder
+    (nothing else is imported); a class or parameter it cannot use is a one-line error."""
     try:
-        cls = getattr(importlib.import_module(module_name), class_name)
-    except (ImportError, AttributeError) as exc:
-        raise chk.fail(where, f"cannot load '{cfg.class_}' ({exc.__class__.__name__}: {exc})") from None
-    if not (isinstance(cls, type) and issubclass(cls, Controller)):
-        raise chk.fail(where, f"'{cfg.class_}' is not a kneecosim.component.Controller")
+        cls = resolve_class(cfg.class_, base, controller_dirs)
+    except ControllerRefError as exc:
+        raise chk.fail(("components", name, "class"), str(exc)) from None
     try:
         controller = cls(name, **cfg.parameters)
-    except ValueError as exc:
-        raise chk.fail(("components", name, "parameters"), str(exc)) from None
+    except (ValueError, TypeError) as exc:  # a value the class rejects, or one of a type it cannot use
+        problem = str(exc) if isinstance(exc, ValueError) else f"{cls.__name__} rejects them (TypeError: {exc})"
+        raise chk.fail(("components", name, "parameters"), problem or type(exc).__name__) from None
     inputs = {p.name for p in controller.inputs}
     for iname in cfg.inputs:
         if iname not in inputs:
@@ -367,7 +304,8 @@ def _evaluation_order(
     known = {(c.source, c.source_port, c.target, c.target_port) for c in connections}
     for k, edge in enumerate(spec.break_loops_at):
         if parse_connection(edge) not in known:
-            raise chk.fail(("break_loops_at", k), f"'{edge}' is not one of the scenario's connections")
+            hint = did_you_mean(edge, spec.connections)
+            raise chk.fail(("break_loops_at", k), f"'{edge}' is not one of the scenario's connections{hint}")
     graph: dict[str, set[str]] = {name: set() for name in spec.components if name in fmus or name in controllers}
     links: list[Connection] = []  # the connections that impose an order
     for c in connections:
@@ -396,9 +334,17 @@ def _evaluation_order(
         ) from None
 
 
-def load_scenario(file: Path | str, overrides: list[str] | None = None, output_dir: Path | None = None) -> Scenario:
-    """Read, override, validate and resolve a scenario; raises ScenarioError on any problem."""
+def load_scenario(
+    file: Path | str,
+    overrides: list[str] | None = None,
+    output_dir: Path | None = None,
+    *,
+    controller_dirs: list[Path] | None = None,
+) -> Scenario:
+    """Read, override, validate and resolve a scenario; raises ScenarioError on any problem. Controller
+    classes come from the project's packages, the scenario's folder and controller_dirs only."""
     file = Path(file)
+    dirs = check_folders(controller_dirs)
     if not file.is_file():
         raise ScenarioError(str(file), "(file)", "scenario file does not exist")
     try:
@@ -426,13 +372,8 @@ def load_scenario(file: Path | str, overrides: list[str] | None = None, output_d
         spec = ScenarioFile.model_validate(data)
     except ValidationError as exc:
         err = exc.errors()[0]
-        loc = _data_loc(data, err["loc"])
-        value = err.get("input")
-        shown = "" if isinstance(value, dict | list) or value is None else f" (got {value!r})"
-        problem = err["msg"].removeprefix("Value error, ")
-        if err["type"] == "extra_forbidden":
-            problem = "unknown key"
-        raise chk.fail(loc, problem + shown) from None
+        loc = data_loc(data, err["loc"])
+        raise chk.fail(loc, schema_problem(err, loc)) from None
     base = file.parent
     sources: dict[str, GaitSource | SignalSource] = {}
     fmus: dict[str, ResolvedFmu] = {}
@@ -447,7 +388,7 @@ def load_scenario(file: Path | str, overrides: list[str] | None = None, output_d
         if isinstance(cfg, FmuConfig):
             fmus[name] = _resolve_fmu(name, cfg, chk, base, sources, spec.seed)
         elif isinstance(cfg, ControllerConfig):
-            controllers[name] = _resolve_controller(name, cfg, chk, spec.step_s)
+            controllers[name] = _resolve_controller(name, cfg, chk, spec.step_s, base, dirs)
         if isinstance(cfg, FmuConfig | ControllerConfig):
             periods[name] = _period_ticks(chk, name, cfg.period_s, spec.step_s)
             if isinstance(cfg, ControllerConfig):
@@ -480,14 +421,18 @@ def load_scenario(file: Path | str, overrides: list[str] | None = None, output_d
         where = ("connections", k)
         src, sport, dst, dport = parse_connection(text_c)
         if src not in spec.components:
-            raise chk.fail(where, f"unknown component '{src}'; allowed: {', '.join(spec.components)}")
+            hint = did_you_mean(src, spec.components)
+            raise chk.fail(where, f"unknown component '{src}'{hint}; allowed: {', '.join(spec.components)}")
         if f"{src}.{sport}" not in port_units:
             allowed = sorted(p.split(".", 1)[1] for p in port_units if p.startswith(src + "."))
-            raise chk.fail(where, f"'{src}' has no output '{sport}'; allowed: {', '.join(allowed)}")
+            hint = did_you_mean(sport, allowed)
+            raise chk.fail(where, f"'{src}' has no output '{sport}'{hint}; allowed: {', '.join(allowed)}")
         if dst not in input_units:
-            raise chk.fail(where, f"'{dst}' is not a component with inputs; allowed: {', '.join(input_units)}")
+            hint = "" if dst in spec.components else did_you_mean(dst, input_units)
+            raise chk.fail(where, f"'{dst}' is not a component with inputs{hint}; allowed: {', '.join(input_units)}")
         if dport not in input_units[dst]:
-            raise chk.fail(where, f"'{dst}' has no input '{dport}'; allowed: {', '.join(input_units[dst])}")
+            hint = did_you_mean(dport, input_units[dst])
+            raise chk.fail(where, f"'{dst}' has no input '{dport}'{hint}; allowed: {', '.join(input_units[dst])}")
         if dst in fmus and fmus[dst].variables[dport].type != "Real":
             raise chk.fail(
                 where,
@@ -519,30 +464,37 @@ def load_scenario(file: Path | str, overrides: list[str] | None = None, output_d
         for key in (*keys, "limit") if isinstance(limit, str) else keys:
             signal = getattr(metric, key)
             if signal not in port_units:
-                raise chk.fail(("metrics", k, key), f"unknown signal '{signal}'; signals are component.port")
+                hint = did_you_mean(signal, port_units)
+                raise chk.fail(("metrics", k, key), f"unknown signal '{signal}'{hint}; signals are component.port")
         gait = getattr(metric, "gait", None)
         if gait is not None and gait not in gait_names:
             allowed = ", ".join(gait_names) or "none in this scenario"
-            raise chk.fail(("metrics", k, "gait"), f"'{gait}' is not a gait_reference component (allowed: {allowed})")
+            problem = f"'{gait}' is not a gait_reference component{did_you_mean(gait, gait_names)}; allowed: {allowed}"
+            raise chk.fail(("metrics", k, "gait"), problem)
         if metric.strides is not None and not gait_names:
             raise chk.fail(("metrics", k, "strides"), "a stride window needs a gait_reference component")
     for k, item in enumerate(spec.recording.select):
         if item not in spec.components and item not in port_units:
-            raise chk.fail(("recording", "select", k), f"'{item}' is neither a component nor a component.port output")
+            hint = did_you_mean(item, [*spec.components, *port_units])
+            problem = f"'{item}' is neither a component nor a component.port output{hint}"
+            raise chk.fail(("recording", "select", k), problem)
     for k, plot in enumerate(spec.plots):
         if plot.shade_stance is not None and plot.shade_stance not in gait_names:
             allowed = ", ".join(gait_names) or "none in this scenario"
-            problem = f"'{plot.shade_stance}' is not a gait_reference component (allowed: {allowed})"
+            hint = did_you_mean(plot.shade_stance, gait_names)
+            problem = f"'{plot.shade_stance}' is not a gait_reference component{hint}; allowed: {allowed}"
             raise chk.fail(("plots", k, "shade_stance"), problem)
         if plot.strides is not None and not gait_names:
             raise chk.fail(("plots", k, "strides"), "a stride window needs a gait_reference component")
         for j, signal in enumerate(plot.signals):
             if signal not in port_units:
-                raise chk.fail(("plots", k, "signals", j), f"unknown signal '{signal}'")
+                hint = did_you_mean(signal, port_units)
+                raise chk.fail(("plots", k, "signals", j), f"unknown signal '{signal}'{hint}")
         for i, panel in enumerate(plot.panels):
             for j, signal in enumerate(panel):
                 if signal not in port_units:
-                    raise chk.fail(("plots", k, "panels", i, j), f"unknown signal '{signal}'")
+                    hint = did_you_mean(signal, port_units)
+                    raise chk.fail(("plots", k, "panels", i, j), f"unknown signal '{signal}'{hint}")
 
     duration = spec.duration
     gaits = [s for s in sources.values() if isinstance(s, GaitSource)]
@@ -557,10 +509,39 @@ def load_scenario(file: Path | str, overrides: list[str] | None = None, output_d
     n_steps = math.ceil(seconds / spec.step_s - 1e-9) if duration.strides is not None else round(seconds / spec.step_s)
     if n_steps < 1:
         raise chk.fail(("duration",), f"{seconds} s is shorter than one step of {spec.step_s} s")
-    if output_dir is None:
-        output_dir = Path(spec.output_dir) if spec.output_dir else paths.RESULTS / spec.name
-        if not output_dir.is_absolute() and spec.output_dir:
-            output_dir = base / output_dir
+    check_windows(chk, spec, sources, n_steps)
+    output_dir, origin = _output_dir(spec, file, chk, output_dir)
     return Scenario(
-        file, spec, text, sources, fmus, connections, n_steps, Path(output_dir), port_units, controllers, periods, order
+        file,
+        spec,
+        text,
+        sources,
+        fmus,
+        connections,
+        n_steps,
+        output_dir,
+        port_units,
+        controllers,
+        periods,
+        order,
+        origin,
     )
+
+
+def _output_dir(spec: ScenarioFile, file: Path, chk: _Checker, given: Path | None) -> tuple[Path, str]:
+    """Where the results go and who said so (named in any refusal): `--out`, else the scenario's
+    output_dir, which must stay inside results/ or the scenario's folder, else results/<name>."""
+    if given is not None:
+        return Path(given), "--out"
+    if not spec.output_dir:
+        return paths.RESULTS / spec.name, f"{file}: name (results/<name>)"
+    out = _resolve_file(file.parent, spec.output_dir)
+    allowed = (paths.RESULTS, file.parent)
+    if not check_inside(out, allowed):
+        raise chk.fail(
+            ("output_dir",),
+            f"'{spec.output_dir}' leads to '{os.path.normpath(out)}', outside the project's results/ and the "
+            "scenario's folder; a scenario writes only there (pass --out to write elsewhere)",
+        )
+    line = line_of(chk.lines, ("output_dir",))
+    return out, f"{file}:{line}: output_dir" if line is not None else f"{file}: output_dir"

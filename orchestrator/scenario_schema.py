@@ -4,9 +4,22 @@ from __future__ import annotations
 
 import math
 import re
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    ConfigDict,
+    Field,
+    PlainValidator,
+    TypeAdapter,
+    ValidationError,
+    ValidatorFunctionWrapHandler,
+    WrapValidator,
+    field_validator,
+    model_validator,
+)
+from pydantic_core import PydanticCustomError
 
 _NAME = r"^[A-Za-z_][A-Za-z0-9_]*$"
 _CONNECTION = re.compile(r"^\s*([A-Za-z_]\w*)\.([\w.\[\]]+)\s*->\s*([A-Za-z_]\w*)\.([\w.\[\]]+)\s*$")
@@ -22,7 +35,37 @@ class FromSource(Strict):
     from_: str = Field(alias="from", pattern=r"^[A-Za-z_]\w*\.[A-Za-z_]\w*$")
 
 
-ParameterValue = bool | int | float | str | FromSource
+def _parameter_value(value: Any, handler: ValidatorFunctionWrapHandler) -> Any:
+    """A parameter value, or one error saying what a value may be (not the first union member's 'valid
+    boolean'); a mapping is reported as a malformed {from: ...}. The FMU's type is checked at load."""
+    try:
+        return handler(value)
+    except ValidationError:
+        if isinstance(value, dict):
+            return FromSource.model_validate(value)
+        raise PydanticCustomError(
+            "parameter_value", "must be a number, true/false, an enumeration item or {from: <gait>.mass_kg}"
+        ) from None
+
+
+ParameterValue = Annotated[bool | int | float | str | FromSource, WrapValidator(_parameter_value)]
+
+_INPUT_SCALAR: TypeAdapter[bool | float] = TypeAdapter(bool | float)
+
+
+def _input_value(value: Any) -> bool | int | float | str:
+    """An FMU input's constant: numbers and true/false as pydantic reads them ('1e3' is 1000.0); other
+    text (an enumeration item, or a typo) and integers too large for a float are left for the load-time
+    check against the FMU variable, whose message names its type, unit and range."""
+    try:
+        return _INPUT_SCALAR.validate_python(value)
+    except ValidationError:
+        if isinstance(value, str | int) and not isinstance(value, bool):
+            return value
+        raise PydanticCustomError("input_value", "must be a number, true/false or an enumeration item") from None
+
+
+InputValue = Annotated[bool | int | float | str, PlainValidator(_input_value)]
 
 
 class TrialSpec(Strict):
@@ -171,7 +214,7 @@ class FmuConfig(Strict):
     kind: Literal["fmu"]
     fmu: str
     parameters: dict[str, ParameterValue] = Field(default_factory=dict)
-    inputs: dict[str, bool | float] = Field(default_factory=dict)
+    inputs: dict[str, InputValue] = Field(default_factory=dict)
     period_s: Period | None = None
 
 

@@ -13,21 +13,23 @@ import csv
 import json
 import logging
 import shlex
-import shutil
 import sys
 import uuid
 from collections.abc import Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
 import yaml
 from pydantic import ValidationError
 
 from orchestrator import paths
-from orchestrator.errors import KneecosimError, ScenarioError
+from orchestrator.controller_loader import check_folders
+from orchestrator.errors import KneecosimError, ScenarioError, did_you_mean
 from orchestrator.metrics import metric_names
+from orchestrator.result_folder import check_inside, check_output_folder, claim, write_marker
 from orchestrator.run import run_scenario
 from orchestrator.scenario import load_scenario
 from orchestrator.sweep_schema import (
@@ -47,7 +49,7 @@ if TYPE_CHECKING:
     from distributed import Client
 
 DEFAULT_WORKERS = 2
-MARKER = "sweep.yaml"  # copy of the sweep file; a folder holding it may be replaced by a new run
+COPY = "sweep.yaml"  # copy of the sweep file in its result folder
 
 
 @dataclass
@@ -63,6 +65,8 @@ class Sweep:
     keys: list[str]
     metrics: list[str]
     output_dir: Path
+    origin: str = "--out"  # what chose output_dir, for messages
+    controller_dirs: tuple[Path, ...] = ()  # --controllers folders, absolute: every load of a point gets them
 
     def folder(self, point: SweepPoint) -> Path:
         """Result folder of one point."""
@@ -77,6 +81,8 @@ class Sweep:
         words = ["kneecosim", "run", str(self.base)]
         for text in self.overrides(point):
             words += ["--set", text]
+        for folder in self.controller_dirs:
+            words += ["--controllers", str(folder)]
         words += ["--out", str(self.folder(point))]
         return " ".join(shlex.quote(w) for w in words)
 
@@ -90,6 +96,7 @@ class PointJob:
     overrides: tuple[str, ...]
     folder: Path
     columns: tuple[tuple[str, str], ...] = ()  # (name, dotted path into summary.json)
+    controller_dirs: tuple[Path, ...] = ()  # --controllers folders the point's scenario needs
 
 
 @dataclass(frozen=True)
@@ -157,46 +164,46 @@ def _parse(file: Path) -> tuple[SweepFile, str, _Checker]:
         err = exc.errors()[0]
         problem = err["msg"].removeprefix("Value error, ")
         if err["type"] == "extra_forbidden":
-            problem = f"unknown key; allowed: {', '.join(allowed_keys())}"
+            hint = did_you_mean(str(err["loc"][-1]), allowed_keys()) if err["loc"] else ""
+            problem = f"unknown key{hint}; allowed: {', '.join(allowed_keys())}"
         raise chk.fail(tuple(err["loc"]), problem) from None
     return spec, text, chk
 
 
-def _loads(base: Path, overrides: list[str]) -> bool:
+def _loads(base: Path, overrides: list[str], dirs: tuple[Path, ...] = ()) -> bool:
     try:
-        load_scenario(base, overrides)
+        load_scenario(base, overrides, controller_dirs=list(dirs))
     except KneecosimError:
         return False
     return True
 
 
-def _first_failure(base: Path, good: list[str], added: list[str]) -> int:
+def _first_failure(base: Path, good: list[str], added: list[str], dirs: tuple[Path, ...] = ()) -> int:
     """Index in `added` of the first override whose addition stops the scenario from loading."""
     for n in range(1, len(added) + 1):
-        if not _loads(base, [*good, *added[:n]]):
+        if not _loads(base, [*good, *added[:n]], dirs):
             return n - 1
     return len(added) - 1
 
 
-def _replaceable(folder: Path) -> bool:
-    """A folder a sweep may write into: new, empty, or the result of an earlier sweep."""
-    return not folder.exists() or (folder.is_dir() and (not any(folder.iterdir()) or (folder / MARKER).is_file()))
-
-
-def _output_dir(spec: SweepFile, file: Path, output_dir: Path | None, chk: _Checker) -> Path:
+def _output_dir(spec: SweepFile, file: Path, output_dir: Path | None, chk: _Checker) -> tuple[Path, str]:
+    """The sweep folder and who chose it: `--out`, else the sweep's output_dir (inside results/ or the
+    sweep file's folder), else results/<name>; checked like a run's (orchestrator.result_folder)."""
     if output_dir is not None:
-        out, where = Path(output_dir), "--out"
+        out, origin = Path(output_dir), "--out"
     elif spec.output_dir is not None:
-        out, where = file.parent / spec.output_dir, "output_dir"
+        out = file.parent / spec.output_dir
+        if not check_inside(out, (paths.RESULTS, file.parent)):
+            raise chk.fail(
+                ("output_dir",),
+                f"'{spec.output_dir}' leads outside the project's results/ and the sweep's folder; a sweep file "
+                "writes only there (pass --out to write elsewhere)",
+            )
+        line = line_of(chk.lines, ("output_dir",))
+        origin = f"{file}:{line}: output_dir" if line is not None else f"{file}: output_dir"
     else:
-        out, where = paths.RESULTS / spec.name, "name"
-    out = out.resolve()
-    if not _replaceable(out):
-        problem = f"exists and is not a sweep result folder (no {MARKER}); choose another folder"
-        if where == "--out":
-            raise ScenarioError("--out", str(out), problem)
-        raise chk.fail((where,), f"'{out}' {problem}")
-    return out
+        out, origin = paths.RESULTS / spec.name, f"{file}: name (results/<name>)"
+    return check_output_folder(out, origin, [file]), origin
 
 
 def _check_keys(spec: SweepFile, points: list[SweepPoint], chk: _Checker) -> None:
@@ -212,27 +219,29 @@ def _check_keys(spec: SweepFile, points: list[SweepPoint], chk: _Checker) -> Non
                 raise chk.fail(where, "is also in set; a key is either fixed (set) or swept")
 
 
-def _check_base(base: Path, spec: SweepFile, fixed: list[str], chk: _Checker) -> None:
+def _check_base(base: Path, spec: SweepFile, fixed: list[str], chk: _Checker, dirs: tuple[Path, ...] = ()) -> None:
     """The base scenario loads, alone and with the fixed overrides (the culprit is named)."""
     try:
-        load_scenario(base, fixed)
+        load_scenario(base, fixed, controller_dirs=list(dirs))
     except KneecosimError as exc:
-        if not fixed or not _loads(base, []):
+        if not fixed or not _loads(base, [], dirs):
             raise chk.fail(("base",), f"scenario does not load: {exc}") from None
-        key = list(spec.fixed)[_first_failure(base, [], fixed)]
+        key = list(spec.fixed)[_first_failure(base, [], fixed, dirs)]
         raise chk.fail(("set", key), f"the base scenario does not load with it: {exc}") from None
 
 
-def _check_points(base: Path, fixed: list[str], points: list[SweepPoint], out: Path, chk: _Checker) -> list[Any]:
+def _check_points(
+    base: Path, fixed: list[str], points: list[SweepPoint], out: Path, chk: _Checker, dirs: tuple[Path, ...] = ()
+) -> list[Any]:
     """Load every point's scenario; the first that fails names the swept value that broke it.
     Returns each point's metric specs."""
     specs: list[Any] = []
     for point in points:
         swept = point.overrides()
         try:
-            scenario = load_scenario(base, [*fixed, *swept], out / point.point_id)
+            scenario = load_scenario(base, [*fixed, *swept], out / point.point_id, controller_dirs=list(dirs))
         except KneecosimError as exc:
-            key = list(point.values)[_first_failure(base, fixed, swept)]
+            key = list(point.values)[_first_failure(base, fixed, swept, dirs)]
             raise chk.fail(point.locations[key], f"point {point.point_id} does not load: {exc}") from None
         specs.append(list(scenario.spec.metrics))
     return specs
@@ -248,13 +257,16 @@ def _metrics(spec: SweepFile, point_metrics: list[list[Any]], chk: _Checker) -> 
         return floats
     for k, name in enumerate(spec.metrics):
         if name not in available:
-            raise chk.fail(("metrics", k), f"unknown metric '{name}'; allowed: {', '.join(available)}")
+            hint = did_you_mean(name, available)
+            raise chk.fail(("metrics", k), f"unknown metric '{name}'{hint}; allowed: {', '.join(available)}")
     return list(spec.metrics)
 
 
-def load_sweep(file: Path | str, output_dir: Path | None = None) -> Sweep:
-    """Read and validate a sweep file and load every point's scenario; raises ScenarioError."""
+def load_sweep(file: Path | str, output_dir: Path | None = None, controller_dirs: list[Path] | None = None) -> Sweep:
+    """Read and validate a sweep file and load every point's scenario (controller classes also from
+    controller_dirs); raises ScenarioError."""
     file = Path(file)
+    dirs = check_folders(controller_dirs)
     spec, text, chk = _parse(file)
     base = (file.parent / spec.base).resolve()
     if not base.is_file():
@@ -262,10 +274,10 @@ def load_sweep(file: Path | str, output_dir: Path | None = None) -> Sweep:
     points = expand(spec)
     _check_keys(spec, points, chk)
     fixed = [f"{k}={value_text(v)}" for k, v in spec.fixed.items()]
-    _check_base(base, spec, fixed, chk)
-    out = _output_dir(spec, file, output_dir, chk)
-    metrics = _metrics(spec, _check_points(base, fixed, points, out, chk), chk)
-    return Sweep(file, spec, text, base, fixed, points, swept_keys(points), metrics, out)
+    _check_base(base, spec, fixed, chk, dirs)
+    out, origin = _output_dir(spec, file, output_dir, chk)
+    metrics = _metrics(spec, _check_points(base, fixed, points, out, chk, dirs), chk)
+    return Sweep(file, spec, text, base, fixed, points, swept_keys(points), metrics, out, origin, dirs)
 
 
 # ---- running
@@ -274,7 +286,8 @@ def load_sweep(file: Path | str, output_dir: Path | None = None) -> Sweep:
 def run_point(job: PointJob) -> PointResult:
     """Run one point into its folder (on a worker); a failure becomes the result, never an exception."""
     try:
-        outcome = run_scenario(load_scenario(job.base, list(job.overrides), job.folder))
+        scenario = load_scenario(job.base, list(job.overrides), job.folder, controller_dirs=list(job.controller_dirs))
+        outcome = run_scenario(scenario)
     except KneecosimError as exc:
         return PointResult(job.point_id, "error", str(exc), {})
     except Exception as exc:
@@ -339,18 +352,8 @@ def _execute(client: Client, jobs: list[PointJob], progress: bool) -> dict[str, 
     return results
 
 
-def _prepare(sweep: Sweep) -> None:
-    out = sweep.output_dir
-    if not _replaceable(out):
-        raise KneecosimError(f"{out}: exists and is not a sweep result folder (no {MARKER})")
-    if out.exists():
-        shutil.rmtree(out)
-    out.mkdir(parents=True)
-    (out / MARKER).write_text(sweep.text, encoding="utf-8")
-
-
 def run_sweep(
-    sweep: Sweep, scheduler: str | None = None, workers: int | None = None, progress: bool = True
+    sweep: Sweep, scheduler: str | None = None, workers: int | None = None, progress: bool = True, wait: bool = False
 ) -> SweepOutcome:
     """Run every point on Dask, then write command.txt per point, sweep.csv and sweep.png."""
     if scheduler is not None and workers is not None:
@@ -359,18 +362,31 @@ def run_sweep(
     if n_workers < 1:
         raise KneecosimError(f"--workers: {n_workers} is not allowed; give 1 or more")
     columns = tuple(sweep.spec.columns.items())
-    jobs = [PointJob(p.point_id, sweep.base, tuple(sweep.overrides(p)), sweep.folder(p), columns) for p in sweep.points]
-    with _client(scheduler, n_workers) as client:
-        _prepare(sweep)
-        results = _execute(client, jobs, progress)
-    for point in sweep.points:
-        folder = sweep.folder(point)
-        folder.mkdir(exist_ok=True)
-        (folder / "command.txt").write_text(sweep.command(point) + "\n", encoding="utf-8")
-    ordered = [results[p] for p in sorted(results)]
-    write_table(sweep, ordered, sweep.output_dir / "sweep.csv")
-    plot_sweep(sweep, ordered, sweep.output_dir / "sweep.png")
-    return SweepOutcome(sweep.output_dir, ordered)
+    protected = [sweep.file, sweep.base]
+    with claim(sweep.output_dir, sweep.origin, "sweep", protected, wait=wait) as claimed:
+        # Points write into the claimed partial folder, which replaces the old sweep only when complete.
+        partial = claimed.partial
+        jobs = [
+            PointJob(
+                p.point_id, sweep.base, tuple(sweep.overrides(p)), partial / p.point_id, columns, sweep.controller_dirs
+            )
+            for p in sweep.points
+        ]
+        (partial / COPY).write_text(sweep.text, encoding="utf-8")
+        with _client(scheduler, n_workers) as client:
+            results = _execute(client, jobs, progress)
+        for point in sweep.points:
+            folder = partial / point.point_id
+            folder.mkdir(exist_ok=True)
+            (folder / "command.txt").write_text(sweep.command(point) + "\n", encoding="utf-8")
+            write_marker(folder, "run")  # command.txt is kneecosim's too: the command may replace this folder
+        # Messages name the folders where the points will be, not the partial folder they were made in.
+        final = str(sweep.output_dir)
+        ordered = [replace(r, error=r.error.replace(str(partial), final)) for _, r in sorted(results.items())]
+        write_table(sweep, ordered, partial / "sweep.csv")
+        plot_sweep(sweep, ordered, partial / "sweep.png")
+        written = claimed.commit()
+    return SweepOutcome(written, ordered)
 
 
 # ---- table and plot
@@ -418,7 +434,7 @@ def plot_sweep(sweep: Sweep, results: list[PointResult], path: Path) -> None:
     from_column = x_key in sweep.spec.columns
     others = sweep.keys[1:] if from_column or x_key is None else [k for k in sweep.keys if k != x_key]
     for ax, metric in zip(axes[:, 0], sweep.metrics, strict=False):
-        done = [r for r in ok if metric in r.metrics]
+        done = [r for r in ok if r.metrics.get(metric) is not None]  # an undefined metric (null) is not drawn
         rows = [(points[r.point_id], r.metrics[metric]) for r in done]
         xs = [r.columns.get(x_key) if from_column else points[r.point_id].values.get(x_key) for r in done]
         if any(isinstance(v, list) for _, v in rows):
@@ -473,7 +489,8 @@ def _bars(ax: Any, rows: list[tuple[SweepPoint, Any]], keys: list[str]) -> None:
     for k, (point, values) in enumerate(rows):
         xs = [j + 1 + (k - (len(rows) - 1) / 2) * width for j in range(len(values))]
         color = colors(k / max(1, len(rows) - 1))
-        ax.bar(xs, values, width=width, color=color, label=_label(point, keys))
+        heights = [np.nan if v is None else v for v in values]  # a stride without a value: no bar
+        ax.bar(xs, heights, width=width, color=color, label=_label(point, keys))
         longest = max(longest, len(values))
     ax.set_xticks(range(1, longest + 1))
     ax.set_xlabel("entry (stride)")

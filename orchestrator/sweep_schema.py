@@ -20,6 +20,8 @@ from typing import Annotated, Any
 import yaml
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
 
+from orchestrator.errors import did_you_mean
+
 _NAME = r"^[A-Za-z_][A-Za-z0-9_]*$"
 _KEY = re.compile(r"^[A-Za-z_][\w\[\]]*(\.[\w\[\]]+)*$")
 _SUMMARY_PATH = r"^[A-Za-z_]\w*(\.[A-Za-z_]\w*)+$"  # a dotted path into a point's summary.json
@@ -74,8 +76,9 @@ class SweepFile(BaseModel):
             return self
         keys = list(self.grid or {}) + [k for p in self.points or [] for k in p]
         if self.x not in self.columns and self.x not in keys:
-            allowed = ", ".join(list(self.columns) + list(dict.fromkeys(keys)))
-            raise ValueError(f"x '{self.x}' is neither a column nor a swept key (allowed: {allowed})")
+            names = list(self.columns) + list(dict.fromkeys(keys))
+            hint = did_you_mean(self.x, names)
+            raise ValueError(f"x '{self.x}' is neither a column nor a swept key{hint} (allowed: {', '.join(names)})")
         return self
 
     @model_validator(mode="after")

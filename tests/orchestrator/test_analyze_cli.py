@@ -13,6 +13,7 @@ import yaml
 
 from orchestrator import paths
 from orchestrator.cli import main
+from orchestrator.result_folder import MARKER
 
 FREQRESP = paths.ROOT / "scenarios" / "prosthesis_freqresp.yaml"
 TREADMILL = paths.ROOT / "scenarios" / "prosthesis_treadmill.yaml"
@@ -36,6 +37,7 @@ def test_analyze_writes_the_folder_with_margins_and_validation(
     printed = capsys.readouterr().out
     assert "scenario PID" in printed and "retuned PID" in printed and "validation (prosthesis_freqresp" in printed
     assert sorted(p.name for p in out.iterdir()) == [
+        MARKER,
         "analysis.json",
         "bode.png",
         "freqresp.csv",

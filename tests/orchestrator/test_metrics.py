@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from orchestrator.metrics import gait_phase_rmse, gait_phases, metric_names, saturation
-from orchestrator.scenario_schema import GaitPhaseRmseMetric, SaturationMetric
+from orchestrator.metrics import evaluate, gait_phase_rmse, gait_phases, metric_names, saturation, write_phase_table
+from orchestrator.scenario_schema import GaitPhaseRmseMetric, RmseMetric, SaturationMetric
 
 STRIDE = 1.0
 DT = 0.001
@@ -48,7 +50,7 @@ def test_phase_rmse_raw_and_compensated_against_hand_values() -> None:
     metric = GaitPhaseRmseMetric(
         kind="gait_phase_rmse", name="knee", signal="leg.knee.phi", reference="gait.knee_phi", gait="gait", unit="deg"
     )
-    out = gait_phase_rmse(metric, sig["t"], sig, STRIDE)
+    out = gait_phase_rmse(metric, sig["t"], sig, STRIDE).values
     assert set(out) == set(metric_names(metric))
     assert out["knee_stance"] == pytest.approx(2.0, rel=1e-9)
     assert out["knee_swing_flexion"] == pytest.approx(2.0, rel=1e-9)
@@ -75,7 +77,7 @@ def test_stride_window_excludes_the_first_stride() -> None:
         gait="gait",
         strides=(1, 3),
     )
-    out = gait_phase_rmse(metric, t, sig, STRIDE)
+    out = gait_phase_rmse(metric, t, sig, STRIDE).values
     assert out["k_overall"] == pytest.approx(0.0, abs=1e-3)  # one boundary sample of stride 0 at t = 1 s
 
 
@@ -85,9 +87,86 @@ def test_saturation_fraction_overall_and_per_phase() -> None:
     sig["pid.pwm"] = np.where(phase > 0.72 + 1e-9, -255.0, 100.0)  # saturated in swing extension only
     sig["fsm.limit"] = np.full(phase.size, 100.0)
     metric = SaturationMetric(kind="saturation", name="sat", signal="pid.pwm", limit=255.0, gait="gait")
-    out = saturation(metric, sig["t"], sig, STRIDE)
+    out = saturation(metric, sig["t"], sig, STRIDE).values
     assert out["sat"] == pytest.approx(np.mean(phase > 0.72 + 1e-9))
     assert out["sat_swing_extension"] == 1.0
     assert out["sat_stance"] == 0.0 and out["sat_swing_flexion"] == 0.0
     at_signal = SaturationMetric(kind="saturation", name="s", signal="pid.pwm", limit="fsm.limit")
-    assert saturation(at_signal, sig["t"], sig, STRIDE)["s"] == 1.0  # |pwm| >= its limit everywhere
+    assert saturation(at_signal, sig["t"], sig, STRIDE).values["s"] == 1.0  # |pwm| >= its limit everywhere
+
+
+def _phase_metric(strides: tuple[float, float] | None) -> GaitPhaseRmseMetric:
+    return GaitPhaseRmseMetric(
+        kind="gait_phase_rmse",
+        name="k",
+        signal="leg.knee.phi",
+        reference="gait.knee_phi",
+        gait="gait",
+        unit="deg",
+        strides=strides,
+    )
+
+
+def test_a_phase_without_samples_is_none_with_a_reason(tmp_path: Path) -> None:
+    """A window inside stance (strides 1.1-1.4, toe-off at 0.6): the swing phases are None, not 0 or NaN,
+    each with why; stance and overall stay numbers; the phase table leaves those cells empty."""
+    sig = gait_signals()
+    sig["leg.knee.phi"] = sig["gait.knee_phi"] + 0.01
+    metric = _phase_metric((1.1, 1.4))
+    out = gait_phase_rmse(metric, sig["t"], sig, STRIDE)
+    assert set(out.values) == set(metric_names(metric))
+    assert out.values["k_stance"] == pytest.approx(math.degrees(0.01))
+    assert out.values["k_overall"] == pytest.approx(math.degrees(0.01))
+    for name in ("k_swing_flexion", "k_swing_flexion_compensated", "k_swing_extension"):
+        assert out.values[name] is None
+        assert "no swing" in out.undefined[name] and "[1.1, 1.4] strides" in out.undefined[name]
+    assert set(out.undefined) == {n for n, v in out.values.items() if v is None}
+    sat = SaturationMetric(
+        kind="saturation", name="s", signal="leg.knee.phi", limit=1.0, gait="gait", strides=(1.1, 1.4)
+    )
+    sat_out = saturation(sat, sig["t"], sig, STRIDE)
+    assert sat_out.values["s_swing_extension"] is None
+    assert "no swing_extension" in sat_out.undefined["s_swing_extension"]
+    assert sat_out.values["s_stance"] == 0.0
+    table = tmp_path / "k.csv"
+    write_phase_table(metric, out.values, table)
+    rows = dict(line.split(",", 1) for line in table.read_text().splitlines())
+    assert rows["swing_flexion"] == "," and rows["stance"].count(",") == 1 and "nan" not in table.read_text()
+
+
+def test_an_empty_window_is_none_everywhere_and_the_summary_is_strict_json() -> None:
+    """A window after the end of the run, and a run shorter than a stride: every entry is None with a
+    reason, and json.dumps(allow_nan=False) of all of them succeeds (no NaN anywhere)."""
+    sig = gait_signals(n_strides=1)  # 0 .. 0.999 s: no complete stride either
+    sig["leg.knee.phi"] = sig["gait.knee_phi"] + 0.01
+    metrics = [
+        _phase_metric((2, 10)),
+        SaturationMetric(kind="saturation", name="s", signal="leg.knee.phi", limit=1.0, gait="gait", strides=(2, 10)),
+        RmseMetric(kind="rmse", name="r", signal="leg.knee.phi", reference="gait.knee_phi", strides=(2, 10)),
+        RmseMetric(kind="rmse", name="p", signal="leg.knee.phi", reference="gait.knee_phi", per_stride=True),
+    ]
+    values: dict[str, object] = {}
+    undefined: dict[str, str] = {}
+    for metric in metrics:
+        out = evaluate(metric, sig["t"], sig, STRIDE)
+        values |= out.values
+        undefined |= out.undefined
+    json.dumps({"metrics": values, "metrics_undefined": undefined}, allow_nan=False)
+    assert values["p"] == pytest.approx(0.01)
+    assert values["p_per_stride"] is None and "no complete stride" in undefined["p_per_stride"]
+    for name in [*metric_names(metrics[0]), *metric_names(metrics[1]), "r"]:
+        assert values[name] is None, name
+        assert "no samples in window [2, 10] strides" in undefined[name]
+
+
+def test_non_finite_signals_give_none_not_nan() -> None:
+    """Hand-made signals holding NaN: the RMSE is None with 'not finite', never a float NaN."""
+    sig = gait_signals()
+    sig["leg.knee.phi"] = sig["gait.knee_phi"].copy()
+    sig["leg.knee.phi"][1500] = math.nan  # in stride 1
+    metric = RmseMetric(kind="rmse", name="r", signal="leg.knee.phi", reference="gait.knee_phi", per_stride=True)
+    out = evaluate(metric, sig["t"], sig, STRIDE)
+    assert out.values["r"] is None and "not finite" in out.undefined["r"]
+    assert out.values["r_per_stride"] == [pytest.approx(0.0), None]  # stride 2 is not complete (ends at 2.999 s)
+    assert "stride 1: not finite" in out.undefined["r_per_stride"]
+    json.dumps(out.values, allow_nan=False)

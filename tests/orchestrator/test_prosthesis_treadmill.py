@@ -6,6 +6,7 @@ from __future__ import annotations
 import csv
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -20,6 +21,23 @@ from orchestrator.scenario import load_scenario
 
 SCENARIO = paths.ROOT / "scenarios" / "prosthesis_treadmill.yaml"
 SPEEDS = paths.ROOT / "scenarios" / "sweeps" / "prosthesis_speeds.yaml"
+
+
+def _cut_windows(metrics: list[dict[str, Any]], strides: int) -> list[dict[str, Any]]:
+    """Metrics whose stride windows end at the end of a run of `strides` strides (a window past the run
+    is refused at load)."""
+    cut = [dict(m) for m in metrics]
+    for metric in cut:
+        if "strides" in metric:
+            metric["strides"] = [metric["strides"][0], min(metric["strides"][1], strides)]
+    return cut
+
+
+def _shortened(file: Path, strides: int) -> list[str]:
+    """`--set` texts for a run of `strides` strides: windows cut to the run, no plots (their 7-10 windows
+    lie after such a run)."""
+    metrics = _cut_windows(yaml.safe_load(file.read_text())["metrics"], strides)
+    return [f"duration.strides={strides}", f"metrics={json.dumps(metrics)}", "plots=[]"]
 
 
 @pytest.fixture(scope="module")
@@ -58,7 +76,11 @@ def test_fsm_cycles_once_per_stride_in_the_closed_loop(run_folder: Path) -> None
 
 def test_speed_sweep_tabulates_rmse_and_saturation_against_speed(tmp_path: Path) -> None:
     spec = yaml.safe_load(SPEEDS.read_text())
-    spec["base"] = str(SCENARIO)
+    base = tmp_path / "treadmill_4_strides.yaml"  # a sweep's `set` holds scalars only: the windows go here
+    data = yaml.safe_load(SCENARIO.read_text())
+    data["metrics"], data["plots"] = _cut_windows(data["metrics"], 4), []
+    base.write_text(yaml.safe_dump(data, sort_keys=False))
+    spec["base"] = str(base)
     spec["grid"] = {"gait.trial.trial": ["T01", "T07"], "gait.trial.subject": ["WBDS01"]}
     spec["set"] = {"duration.strides": 4}
     sweep = tmp_path / "speeds.yaml"
@@ -82,7 +104,7 @@ def test_full_trajectory_configuration_beats_the_paper_scheme(tmp_path: Path, su
     results = {}
     for name, scenario in (("paper", SCENARIO), ("trajectory", TRAJECTORY)):
         out = tmp_path / name
-        sets = [f"gait.trial.subject={subject}", f"gait.trial.trial={trial}", "duration.strides=5"]
+        sets = [f"gait.trial.subject={subject}", f"gait.trial.trial={trial}", *_shortened(scenario, 5)]
         assert main(["run", str(scenario), "--out", str(out), *[a for s in sets for a in ("--set", s)]]) == 0
         results[name] = json.loads((out / "summary.json").read_text())["metrics"]
     paper, traj = results["paper"], results["trajectory"]
@@ -114,7 +136,7 @@ def test_fsm_sequence_in_the_closed_loop_on_every_shipped_trial(subject: str, tr
     sets = [
         f"gait.trial.subject={subject}",
         f"gait.trial.trial={trial}",
-        "duration.strides=4",
+        *_shortened(SCENARIO, 4),
         "recording.select=[fsm]",
     ]
     result = run_master(load_scenario(SCENARIO, sets))

@@ -16,6 +16,7 @@ from mcap.reader import make_reader
 from orchestrator.errors import RunError
 from orchestrator.inspect_run import describe_run
 from orchestrator.recording import read_run
+from orchestrator.result_folder import MARKER
 from orchestrator.run import run_scenario
 from orchestrator.scenario import load_scenario
 from orchestrator.sources import GaitSource
@@ -34,6 +35,7 @@ def test_run_folder_contents_and_reader(
     outcome = run_scenario(load_scenario(path, output_dir=tmp_path / "out"))
     out = outcome.output_dir
     assert sorted(p.name for p in out.iterdir()) == [
+        MARKER,
         "host.json",
         "knee_angle.png",
         "run.mcap",

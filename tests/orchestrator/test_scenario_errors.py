@@ -44,6 +44,7 @@ def test_unknown_fmu_variable(base_scenario: dict[str, Any], write_scenario: Cal
     assert err.field == "components.leg.parameters.shank_lenght_fraction"
     assert "unknown parameter of Leg.fmu" in err.problem
     assert "shank_length_fraction" in err.problem  # the allowed names are listed
+    assert "unknown parameter of Leg.fmu (did you mean shank_length_fraction?); allowed: " in err.problem
 
 
 def test_output_is_not_a_parameter(base_scenario: dict[str, Any], write_scenario: Callable[..., Path]) -> None:
@@ -74,7 +75,7 @@ def test_bad_enumeration_lists_items(base_scenario: dict[str, Any], write_scenar
 def test_unknown_key_and_schema_range(base_scenario: dict[str, Any], write_scenario: Callable[..., Path]) -> None:
     data = copy.deepcopy(base_scenario)
     data["stepsize"] = 0.001
-    assert _error(write_scenario(data)).problem.startswith("unknown key")
+    assert _error(write_scenario(data)).problem.startswith("unknown key (did you mean step_s?); allowed: name,")
     data = copy.deepcopy(base_scenario)
     data["step_s"] = -1.0
     err = _error(write_scenario(data))

@@ -19,6 +19,7 @@ from hypothesis import strategies as st
 
 from orchestrator import paths
 from orchestrator.cli import main
+from orchestrator.result_folder import MARKER, read_marker
 from orchestrator.run import run_scenario
 from orchestrator.scenario import load_scenario
 from orchestrator.sweep_schema import SweepFile, SweepLoader, expand, value_text
@@ -64,14 +65,18 @@ def _grid_ids() -> list[tuple[str, int, float]]:
 
 
 def test_sweep_matches_sequential_runs(grid_sweep: tuple[Path, dict[str, bytes]], tmp_path: Path) -> None:
-    _, swept = grid_sweep
+    out_dir, swept = grid_sweep
     folders = sorted({name.split("/")[0] for name in swept if "/" in name})
     assert folders == [pid for pid, _, _ in _grid_ids()]
     for pid, k, b in _grid_ids():
         overrides = ["duration.strides=1", f"leg.K_h={k}", f"leg.B_h={b}"]
-        seq = _tree(run_scenario(load_scenario(BASE, overrides, tmp_path / pid)).output_dir)
+        seq_dir = run_scenario(load_scenario(BASE, overrides, tmp_path / pid)).output_dir
+        seq = _tree(seq_dir)
         assert set(seq) | {"command.txt"} == {n.split("/", 1)[1] for n in swept if n.startswith(pid + "/")}
         for name in seq:  # run.mcap, summary.json, plot, resolved scenario, host
+            if name == MARKER:  # the sweep's copy also lists command.txt as kneecosim's
+                assert read_marker(out_dir / pid) == sorted([*read_marker(seq_dir), "command.txt"])  # type: ignore[misc]
+                continue
             assert swept[f"{pid}/{name}"] == seq[name], f"{pid}/{name} differs from a sequential run"
 
 
@@ -112,7 +117,7 @@ def test_failed_point_is_recorded_and_output_does_not_depend_on_workers(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     points = [{"leg.K_h": 10}, {"leg.tau_device": 1.0e300}, {"leg.K_h": 300, "leg.B_h": 5}]
-    spec = {"name": "with_failure", "base": str(BASE), "set": {"duration.strides": 0.5}, "points": points}
+    spec = {"name": "with_failure", "base": str(BASE), "set": {"duration.strides": 1}, "points": points}
     sweep = _write(tmp_path, spec)
     out = tmp_path / "out"
     trees = []
@@ -125,10 +130,11 @@ def test_failed_point_is_recorded_and_output_does_not_depend_on_workers(
     assert [r["point"] for r in rows] == ids
     assert [r["status"] for r in rows] == ["ok", "error", "ok"]
     assert "not finite" in rows[1]["error"] and rows[1]["knee_rmse_deg"] == ""
+    assert f"log and summary in {out / ids[1]})" in rows[1]["error"]  # where they are, not where they were made
     assert rows[0]["leg.tau_device"] == "" and rows[1]["leg.tau_device"] == "1.0e+300"
     assert float(rows[2]["knee_rmse_deg"]) < float(rows[0]["knee_rmse_deg"])
     assert json.loads((out / ids[1] / "summary.json").read_text())["status"] == "error"
-    assert (out / ids[1] / "command.txt").read_text().startswith(f"kneecosim run {BASE} --set duration.strides=0.5")
+    assert (out / ids[1] / "command.txt").read_text().startswith(f"kneecosim run {BASE} --set duration.strides=1")
     assert "2/3 points ok" in capsys.readouterr().out
 
 
@@ -139,7 +145,12 @@ HEAD = f"name: s\nbase: {BASE}\nset: {{duration.strides: 1}}\n"  # lines 1-3 of 
 @pytest.mark.parametrize(
     ("text", "line", "field", "fragment"),
     [
-        (HEAD + "grid: {leg.K_h: [1]}\ngird: 3\n", 5, "gird", "unknown key; allowed: name, description, base,"),
+        (
+            HEAD + "grid: {leg.K_h: [1]}\ngird: 3\n",
+            5,
+            "gird",
+            "unknown key (did you mean grid?); allowed: name, description, base,",
+        ),
         ("name: s\nbase: missing.yaml\npoints: [{}]\n", 2, "base", "missing.yaml' does not exist"),
         ("name: s\ngrid: {leg.K_h: [1]}\n", 1, "base", "Field required"),
         (
@@ -150,7 +161,7 @@ HEAD = f"name: s\nbase: {BASE}\nset: {{duration.strides: 1}}\n"  # lines 1-3 of 
         ),
         (HEAD + "points:\n  - {leg.K_h: 1}\n  - {leg.K_h: null}\n", 6, "points[1].leg.K_h", "must be a number"),
         (HEAD + "grid:\n  duration.strides: [1, 2]\n", 5, "grid.duration.strides[0]", "either fixed (set) or swept"),
-        (HEAD + "points: [{}]\nmetrics: [knee_rms]\n", 5, "metrics[0]", "allowed: knee_rmse_deg,"),
+        (HEAD + "points: [{}]\nmetrics: [knee_rms]\n", 5, "metrics[0]", "(did you mean knee_rmse_deg"),
         (HEAD, 1, "(top level)", "exactly one of grid"),
         (f"name: s\nbase: {BASE}\nset: {{leg.K_h: -5}}\npoints: [{{}}]\n", 3, "set.leg.K_h", "not load with it"),
     ],
@@ -191,7 +202,7 @@ def test_refuses_to_replace_a_folder_that_is_not_a_sweep(tmp_path: Path, capsys:
     precious.mkdir()
     (precious / "notes.txt").write_text("keep me")
     assert main(["sweep", str(sweep), "--out", str(precious)]) == 2
-    assert "not a sweep result folder" in capsys.readouterr().err
+    assert "not a kneecosim result folder" in capsys.readouterr().err
     assert [p.name for p in precious.iterdir()] == ["notes.txt"]
 
 
