@@ -412,6 +412,8 @@ class FixedStepMaster:
             exc.t_s = min(chunk_end if chunk_end is not None else k, n) * h
             raise
         k = min(k, n)  # the compiled loop's counter ends one past the last tick
+        if progress is not None:
+            progress(k)
         times = np.arange(record.shape[0]) * h
         channels = {name: (ports, record[:, sl]) for name, (ports, sl) in self.layout.items()}
         calculated = {} if error else {name: c.calculated_parameters() for name, c in self.fmus.items()}

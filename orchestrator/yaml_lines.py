@@ -30,10 +30,12 @@ def load_with_lines(text: str) -> tuple[Any, dict[tuple[str, ...], int]]:
 
 
 def line_of(lines: dict[tuple[str, ...], int], path: tuple[object, ...]) -> int | None:
-    """Line of the deepest existing prefix of a key path."""
+    """Line of the deepest existing prefix of a key path. A top-level key (present or missing) belongs to
+    the document's mapping; a deeper path none of whose keys is in the file came from `--set`: None, as the
+    file has no line for it."""
     key = tuple(str(p) for p in path)
     while key:
         if key in lines:
             return lines[key]
         key = key[:-1]
-    return lines.get(())
+    return lines.get(()) if len(path) <= 1 else None

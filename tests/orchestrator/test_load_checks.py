@@ -161,6 +161,9 @@ def test_misspelt_parameter_and_top_level_key(
     data["components"]["leg"]["paramters"] = data["components"]["leg"].pop("parameters")
     err = _error(write_scenario(data))
     assert err.problem == "unknown key (did you mean parameters?); allowed: kind, fmu, parameters, inputs, period_s"
+    # A misspelt key given with --set is not in the file: no line of the file is named for it.
+    err = _error(write_scenario(base_scenario), ["recording.decimatoin=3"])
+    assert err.line is None and "did you mean decimation?" in err.problem
 
 
 def test_misspelt_names_in_connections_metrics_and_fmus(

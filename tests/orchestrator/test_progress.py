@@ -18,14 +18,20 @@ class _Terminal(io.StringIO):
         return True
 
 
-def test_bar_on_a_terminal(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
-    scenario = write_tiny(tmp_path / "s", duration={"seconds": 30.0})
+@pytest.mark.parametrize("compiled", [True, False])
+def test_bar_on_a_terminal(
+    compiled: bool, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Both loops report to the end: the compiled one per chunk, the Python one every 1000 ticks and last."""
+    if not compiled:
+        monkeypatch.setattr("orchestrator.core.load", lambda: None)
+    scenario = write_tiny(tmp_path / "s", duration={"seconds": 30.5})
     monkeypatch.setattr("orchestrator.run.PROGRESS_DELAY_S", 0.0)
     terminal = _Terminal()
     monkeypatch.setattr(sys, "stderr", terminal)
     assert cli.main(["run", str(scenario), "--out", str(tmp_path / "out")]) == 0
     text = terminal.getvalue()
-    assert "30.0/30.0 s sim" in text and "s sim/s" in text  # progress to the end, with its rate
+    assert "30.5/30.5 s sim" in text and "s sim/s" in text and "100%" in text  # to the end, with its rate
     assert "results in" in capsys.readouterr().out
 
 
