@@ -13,7 +13,9 @@ import csv
 import json
 import logging
 import shlex
+import shutil
 import sys
+import tempfile
 import uuid
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -320,16 +322,26 @@ def _client(scheduler: str | None, workers: int) -> Iterator[Client]:
         with client:
             yield client
         return
-    cluster = LocalCluster(
-        n_workers=workers,
-        threads_per_worker=1,
-        processes=True,
-        dashboard_address=None,
-        scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},  # health routes only, on any free local port
-        silence_logs=logging.ERROR,
-    )
-    with cluster, Client(cluster) as client:
-        yield client
+    # The workers' scratch space in a folder of this sweep's own, removed with it (Dask's default,
+    # <tmp>/dask-scratch-space, would outlive the sweep).
+    import dask
+
+    scratch = Path(tempfile.mkdtemp(prefix="kneecosim-dask-"))
+    try:
+        with dask.config.set({"temporary-directory": str(scratch)}):
+            cluster = LocalCluster(
+                n_workers=workers,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+                scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},  # health routes only, any free local port
+                silence_logs=logging.ERROR,
+                local_directory=str(scratch),
+            )
+            with cluster, Client(cluster) as client:
+                yield client
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
 
 
 def _execute(client: Client, jobs: list[PointJob], progress: bool) -> dict[str, PointResult]:

@@ -9,6 +9,7 @@ import os
 import shlex
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -114,16 +115,21 @@ def test_table_rows_and_columns(grid_sweep: tuple[Path, dict[str, bytes]]) -> No
 
 
 def test_failed_point_is_recorded_and_output_does_not_depend_on_workers(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
     points = [{"leg.K_h": 10}, {"leg.tau_device": 1.0e300}, {"leg.K_h": 300, "leg.B_h": 5}]
     spec = {"name": "with_failure", "base": str(BASE), "set": {"duration.strides": 1}, "points": points}
     sweep = _write(tmp_path, spec)
     out = tmp_path / "out"
+    scratch = tmp_path / "tmp"  # the temp folder of this process and of the workers it starts
+    scratch.mkdir()
+    monkeypatch.setenv("TMPDIR", str(scratch))
+    monkeypatch.setattr(tempfile, "tempdir", None)
     trees = []
     for workers in ("1", "2"):
         assert main(["sweep", str(sweep), "--workers", workers, "--out", str(out)]) == 1
         trees.append(_tree(out))
+        assert list(scratch.iterdir()) == [], "the sweep left files in the temp folder (Dask scratch, FMUs)"
     assert trees[0] == trees[1]
     rows = _rows(trees[0]["sweep.csv"])
     ids = ["p000_leg.K_h=10", "p001_leg.tau_device=1.0e+300", "p002_leg.K_h=300_leg.B_h=5"]
