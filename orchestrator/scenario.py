@@ -39,7 +39,7 @@ from orchestrator.scenario_schema import (
 from orchestrator.scenario_windows import check_windows
 from orchestrator.schema_errors import data_loc, schema_problem
 from orchestrator.sources import GaitSource, SignalSource
-from orchestrator.yaml_lines import line_of, load_with_lines
+from orchestrator.yaml_lines import line_of, load_with_lines, read_text_file
 from plants.fmu import VariableInfo, describe
 from plants.fmu_archive import FmuArchiveError, check_fmu_archive
 
@@ -345,14 +345,7 @@ def load_scenario(
     classes come from the project's packages, the scenario's folder and controller_dirs only."""
     file = Path(file)
     dirs = check_folders(controller_dirs)
-    if not file.is_file():
-        raise ScenarioError(str(file), "(file)", "scenario file does not exist")
-    try:
-        text = file.read_text(encoding="utf-8")
-    except UnicodeDecodeError as exc:
-        raise ScenarioError(str(file), "(file)", f"not UTF-8 text (byte {exc.start})") from None
-    except OSError as exc:
-        raise ScenarioError(str(file), "(file)", f"cannot be read ({exc.strerror})") from None
+    text = read_text_file(file, "scenario")
     try:
         raw, lines = load_with_lines(text)
     except yaml.YAMLError as exc:

@@ -45,7 +45,7 @@ from orchestrator.sweep_schema import (
     swept_keys,
     value_text,
 )
-from orchestrator.yaml_lines import line_of, load_with_lines
+from orchestrator.yaml_lines import line_of, load_with_lines, read_text_file
 
 if TYPE_CHECKING:
     from distributed import Client
@@ -147,9 +147,7 @@ class _Checker:
 
 
 def _parse(file: Path) -> tuple[SweepFile, str, _Checker]:
-    if not file.is_file():
-        raise ScenarioError(str(file), "(file)", "sweep file does not exist")
-    text = file.read_text(encoding="utf-8")
+    text = read_text_file(file, "sweep")
     try:
         _, lines = load_with_lines(text)
         raw = yaml.load(text, Loader=SweepLoader)  # SweepLoader is a SafeLoader
@@ -157,6 +155,10 @@ def _parse(file: Path) -> tuple[SweepFile, str, _Checker]:
         mark = getattr(exc, "problem_mark", None)
         line = mark.line + 1 if mark is not None else None
         raise ScenarioError(str(file), "(yaml)", f"not valid YAML: {getattr(exc, 'problem', exc)}", line) from None
+    except RecursionError:
+        raise ScenarioError(str(file), "(yaml)", "not valid YAML: nested too deeply or a recursive alias") from None
+    except (ValueError, KeyError, AttributeError, TypeError, OverflowError) as exc:
+        raise ScenarioError(str(file), "(yaml)", f"not valid YAML: a value cannot be read ({exc})") from None
     chk = _Checker(file, lines)
     if not isinstance(raw, dict):
         raise chk.fail((), "must be a mapping of sweep keys")

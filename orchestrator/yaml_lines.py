@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import yaml
+
+from orchestrator.errors import ScenarioError
 
 
 def _walk(node: yaml.Node, path: tuple[str, ...], lines: dict[tuple[str, ...], int]) -> None:
@@ -39,3 +42,18 @@ def line_of(lines: dict[tuple[str, ...], int], path: tuple[object, ...]) -> int 
             return lines[key]
         key = key[:-1]
     return lines.get(()) if len(path) <= 1 else None
+
+
+def read_text_file(file: Path, what: str) -> str:
+    """The UTF-8 text of a scenario or sweep file, or a one-line ScenarioError saying why it cannot be read
+    (missing, a folder, not UTF-8, no permission)."""
+    if file.is_dir():
+        raise ScenarioError(str(file), "(file)", f"is a folder, not a {what} file")
+    if not file.is_file():
+        raise ScenarioError(str(file), "(file)", f"{what} file does not exist")
+    try:
+        return file.read_text(encoding="utf-8-sig")  # a byte-order mark is not part of the YAML
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(str(file), "(file)", f"not UTF-8 text (byte {exc.start})") from None
+    except OSError as exc:
+        raise ScenarioError(str(file), "(file)", f"cannot be read ({exc.strerror})") from None

@@ -217,3 +217,20 @@ def test_summary_stores_undefined_metrics_with_reasons_and_no_nan() -> None:
         "knee_rmse_deg_per_stride",
         "knee_rmse_first_stride_deg",
     }
+
+
+def test_scenario_and_sweep_files_that_cannot_be_read(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Siblings of the gait file's byte-order mark: scenario and sweep files with a mark load; a folder, or
+    bytes that are not UTF-8, give one line (a sweep file's used to end in a UnicodeDecodeError)."""
+    marked = tmp_path / "marked.yaml"
+    marked.write_bytes(b"\xef\xbb\xbf" + (paths.ROOT / "scenarios" / "leg_replay.yaml").read_bytes())
+    assert load_scenario(marked).spec.name == "leg_replay"
+    binary = tmp_path / "binary.yaml"
+    binary.write_bytes(b"\xff\xfe name: x")
+    folder = tmp_path / "folder.yaml"
+    folder.mkdir()
+    for command in ("run", "sweep"):
+        for file, words in ((binary, "not UTF-8 text"), (folder, "is a folder")):
+            assert main([command, str(file)]) == 2
+            err = capsys.readouterr().err
+            assert err.count("\n") == 1 and words in err and str(file) in err, err

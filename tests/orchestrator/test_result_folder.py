@@ -279,3 +279,27 @@ def test_refusals_name_the_option_or_the_field(tmp_path: Path) -> None:
     assert str(info.value).startswith(f"{scenario}:") and "output_dir" in str(info.value)
     with pytest.raises(OutputFolderError, match=r"^--out: "):
         run_scenario(load_scenario(scenario, output_dir=mine))
+
+
+def test_read_only_file_system_is_refused_before_the_run(tmp_path: Path) -> None:
+    """A real read-only mount (root ignores permission bits, not a read-only file system), made in a
+    private mount namespace so nothing outside this test sees it."""
+    import shutil as sh
+    import subprocess
+    import sys
+
+    if sh.which("unshare") is None:
+        pytest.skip("unshare is not available")
+    scenario = write_tiny(tmp_path / "s")
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    script = (
+        f"mount -t tmpfs -o ro,size=1m tmpfs {ro} || exit 77; "
+        f"exec {sys.executable} -m orchestrator.cli run {scenario} --out {ro / 'out'}"
+    )
+    proc = subprocess.run(["unshare", "-m", "sh", "-c", script], capture_output=True, text=True, cwd=paths.ROOT)
+    if proc.returncode == 77 or "Operation not permitted" in proc.stderr:
+        pytest.skip(f"cannot mount a read-only file system here: {proc.stderr.strip()}")
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.count("\n") == 1 and "not writable" in proc.stderr, proc.stderr
+    assert proc.stdout == ""
