@@ -64,10 +64,12 @@ class TimeSource(ABC):
 
 @dataclass(frozen=True)
 class Parameter:
-    """A declared controller parameter: unit, default, allowed range, and where the value comes from."""
+    """A declared controller parameter: unit, default, allowed range, and where the value comes from. A default
+    of None makes the parameter required: its value is a property of another component that the controller
+    cannot know (e.g. the actuator's PWM full scale; a scenario gives it as {from: act.pwm_full_scale})."""
 
     unit: str
-    default: float
+    default: float | None
     min: float = -float("inf")
     max: float = float("inf")
     description: str = ""
@@ -90,7 +92,10 @@ class Controller(ABC):
             raise ValueError(f"unknown parameter {unknown[0]}; allowed: {', '.join(self.parameters) or 'none'}")
         self.values: dict[str, float] = {}
         for key, spec in self.parameters.items():
-            value = float(values.get(key, spec.default))
+            given = values.get(key, spec.default)
+            if given is None:
+                raise ValueError(f"{key} has no default and must be given: {spec.description} ({spec.source})")
+            value = float(given)
             if not spec.min <= value <= spec.max:
                 raise ValueError(f"{key} = {value} must lie in [{spec.min:g}, {spec.max:g}] {spec.unit}")
             self.values[key] = value

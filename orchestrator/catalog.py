@@ -25,14 +25,13 @@ from kneecosim.component import Controller, Parameter, Port
 from orchestrator import paths, scenario_schema
 from orchestrator.controller_loader import ControllerRefError, resolve_class
 from orchestrator.errors import KneecosimError, did_you_mean, one_line
+from orchestrator.scenario import required_inputs
 from plants.fmu import VariableInfo
 from plants.fmu import describe as describe_variables
 from plants.fmu_archive import FmuArchiveError, check_fmu_archive
 
 #: Columns the text is laid out for.
 WIDTH = 100
-#: Controllers outside the `controllers` package that scenarios may name (if they are Controllers).
-EXTRA_CONTROLLERS = ("orchestrator.freqresp:PlantInputInjection",)
 #: How fmus/tools/fmugen.py appends a parameter's source to its description in modelDescription.xml.
 _SOURCE_MARK = ". Source: "
 _SENTENCE_END = re.compile(r"(?<=[.!?])\s+(?=[A-Z`'\"(])")
@@ -86,6 +85,7 @@ class PortRow:
     description: str
     min: float | None = None
     max: float | None = None
+    required: bool = False  # an FMU input with no sensible default: a scenario must connect or set it
 
 
 @dataclass(frozen=True)
@@ -174,8 +174,8 @@ def fmu_entries() -> list[FmuEntry]:
 
 
 def controller_classes() -> tuple[dict[str, type[Controller]], list[str]]:
-    """Every concrete Controller defined in the `controllers` package (plus EXTRA_CONTROLLERS), keyed by
-    the `module:Class` a scenario writes; and the modules that failed to import, with the reason."""
+    """Every concrete Controller defined in the `controllers` package, keyed by the `module:Class` a scenario
+    writes; and the modules that failed to import, with the reason."""
     import controllers
 
     found: dict[str, type[Controller]] = {}
@@ -200,15 +200,6 @@ def controller_classes() -> tuple[dict[str, type[Controller]], list[str]]:
                 and not inspect.isabstract(cls)
             ):
                 found[f"{module_name}:{cls_name}"] = cls
-    for ref in EXTRA_CONTROLLERS:
-        module_name, _, cls_name = ref.partition(":")
-        try:
-            cls = getattr(importlib.import_module(module_name), cls_name)
-        except Exception as exc:
-            problems.append(f"{module_name}: cannot import ({exc.__class__.__name__}: {one_line(str(exc))})")
-            continue
-        if isinstance(cls, type) and issubclass(cls, Controller) and not inspect.isabstract(cls):
-            found[ref] = cls
     return found, problems
 
 
@@ -292,8 +283,11 @@ def describe_fmu(path: Path, name: str | None = None) -> Description:
         chosen = [v.name for v in variables.values() if v.causality == causality]
         return [variables[n] for n in group_by_connector(chosen)]
 
+    required = required_inputs(path)
+
     def port(v: VariableInfo) -> PortRow:
-        return PortRow(v.name, _fmu_unit(v), v.causality, split_source(v.description)[0], v.min, v.max)
+        text = split_source(v.description)[0]
+        return PortRow(v.name, _fmu_unit(v), v.causality, text, v.min, v.max, v.name in required)
 
     parameters = []
     for v in by("parameter"):
@@ -342,7 +336,7 @@ def describe_controller(ref: str, cls: type[Controller]) -> Description:
     def parameter(key: str, spec: Parameter) -> ParameterRow:
         return ParameterRow(
             key,
-            _num(spec.default),
+            "required" if spec.default is None else _num(spec.default),
             spec.unit,
             _finite(spec.min),
             _finite(spec.max),
@@ -523,9 +517,11 @@ def format_catalog(c: Catalog) -> str:
 def _ports(title: str, ports: Sequence[PortRow], note: str = "") -> list[str]:
     if not ports:
         return [f"{title} (none)"]
-    rows = [[p.name, p.unit, _range(p.min, p.max), p.description] for p in ports]
+    rows = [[p.name + (" *" if p.required else ""), p.unit, _range(p.min, p.max), p.description] for p in ports]
     if not any(r[2] for r in rows):
         rows = [[r[0], r[1], r[3]] for r in rows]
+    if any(p.required for p in ports):
+        note += "; * required: connect or set it, the others keep their start values"
     return [f"{title} ({len(ports)}{note})", *_table(rows)]
 
 

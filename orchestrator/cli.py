@@ -1,4 +1,5 @@
-"""The `kneecosim` command: build, validate, run, analyze, inspect, sweep."""
+"""The `kneecosim` command: build, validate, run, sweep, inspect, list, describe, and the subcommands plug-ins
+register (orchestrator/plugins.py; `analyze` comes from the analyses package)."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ from pathlib import Path
 
 from orchestrator.errors import KneecosimError
 from orchestrator.interrupt import Interrupted, signals_raise
+from orchestrator.plugins import registry
 
 
 def _cmd_build(args: argparse.Namespace) -> int:
@@ -48,55 +50,6 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_analyze(args: argparse.Namespace) -> int:
-    from orchestrator.analyze import AnalysisOptions, analyze
-    from orchestrator.scenario import load_scenario
-
-    scenario = load_scenario(args.scenario, overrides=args.set, controller_dirs=args.controllers)
-    options = AnalysisOptions(
-        theta0_deg=args.theta0_deg,
-        thigh_deg=args.thigh_deg,
-        pm_deg=args.pm_deg,
-        gm_db=args.gm_db,
-        step_deg=args.step_deg,
-        pwm_max=args.pwm_max,
-        validation=args.validation,
-        validate=not args.no_validation,
-        controller_dirs=tuple(args.controllers or ()),
-    )
-    outcome = analyze(scenario, options, output_dir=args.out, wait=args.wait)
-    s = outcome.summary
-    op = s["operating_point"]
-    print(
-        f"operating point: knee {op['theta0_deg']:.2f} deg, thigh {op['thigh_deg']:.2f} deg; holds with "
-        f"{op['holding_pwm']:.3f} PWM, {op['holding_current_a']:.3f} A"
-    )
-    print(
-        f"{'':14}{'Kp':>9}{'Ki':>9}{'Kd':>7}{'GM dB':>8}{'PM deg':>8}{'fc Hz':>8}{'bw Hz':>8}{'rise ms':>9}{'OS %':>7}"
-    )
-    for label, key in (("scenario PID", "pid_scenario"), ("retuned PID", "pid_retuned")):
-        r = s[key]
-        print(
-            f"{label:14}{r['Kp']:9.4g}{r['Ki']:9.4g}{r['Kd']:7.3g}{_num(r['gain_margin_db']):>8}"
-            f"{_num(r['phase_margin_deg']):>8}{_num(r['crossover_hz']):>8}{_num(r['bandwidth_hz']):>8}"
-            f"{_num(r['rise_time_s'], 1e3, 0):>9}{_num(r['overshoot_pct']):>7}"
-        )
-    v = s["validation"]
-    if v is not None:
-        p = v["plant"]
-        print(
-            f"validation ({v['scenario']}, {p['f_min_hz']:g}-{p['f_max_hz']:g} Hz, {p['lines']} lines): plant model "
-            f"within {p['max_abs_error_db']:.3f} dB, {p['max_abs_error_deg']:.2f} deg; "
-            f"min coherence {v['plant_min_coherence']:.4f}"
-        )
-    print(f"results in {outcome.output_dir}")
-    return 0
-
-
-def _num(value: object, scale: float = 1.0, digits: int = 1) -> str:
-    return f"{float(value) * scale:.{digits}f}" if isinstance(value, int | float) else str(value)
-
-
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from orchestrator.sweep import load_sweep, run_sweep
 
@@ -133,9 +86,9 @@ def _cmd_describe(args: argparse.Namespace) -> int:
     return 0
 
 
-def _controllers_option(p: argparse.ArgumentParser) -> None:
+def controllers_option(p: argparse.ArgumentParser) -> None:
     """--controllers DIR: a folder of the user's controller modules (only these, the scenario's folder and the
-    project's packages are searched for `class: module:Class`)."""
+    project's packages are searched for `class: module:Class`); public for plug-in commands that load scenarios."""
     p.add_argument(
         "--controllers",
         action="append",
@@ -161,7 +114,7 @@ def parser() -> argparse.ArgumentParser:
     r.add_argument(
         "--set", action="append", default=[], metavar="KEY=VALUE", help="override, e.g. leg.K_h=50 or step_s=5e-4"
     )
-    _controllers_option(r)
+    controllers_option(r)
     r.set_defaults(fn=_cmd_run)
     s = sub.add_parser("sweep", help="run a scenario at many points on Dask; one folder per point, sweep.csv/.png")
     s.add_argument("sweep", type=Path)
@@ -169,25 +122,8 @@ def parser() -> argparse.ArgumentParser:
     s.add_argument("--wait", action="store_true", help="if another sweep is writing the same folder, wait for it")
     s.add_argument("--scheduler", default=None, metavar="ADDRESS", help="existing Dask scheduler, e.g. tcp://host:8786")
     s.add_argument("--workers", type=int, default=None, help="local cluster worker processes (default 2)")
-    _controllers_option(s)
+    controllers_option(s)
     s.set_defaults(fn=_cmd_sweep)
-    a = sub.add_parser(
-        "analyze", help="linear knee loop of a scenario: margins, bandwidth, retuned PID, frequency-response check"
-    )
-    a.add_argument("scenario", type=Path)
-    a.add_argument("--out", type=Path, default=None, help="folder (default results/<scenario name>_analysis)")
-    a.add_argument("--wait", action="store_true", help="if another run is writing the same folder, wait for it")
-    a.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="scenario override, as for run")
-    a.add_argument("--theta0-deg", type=float, default=None, help="knee angle of the operating point")
-    a.add_argument("--thigh-deg", type=float, default=None, help="thigh angle from vertical of the operating point")
-    a.add_argument("--pm-deg", type=float, default=60.0, help="phase-margin target of the retuned PID (60)")
-    a.add_argument("--gm-db", type=float, default=10.0, help="gain-margin target of the retuned PID (10)")
-    a.add_argument("--step-deg", type=float, default=5.0, help="typical reference step (5)")
-    a.add_argument("--pwm-max", type=float, default=255.0, help="PWM the typical step may ask for (255)")
-    a.add_argument("--validation", type=Path, default=None, help="frequency-response scenario to validate with")
-    a.add_argument("--no-validation", action="store_true", help="skip the frequency-response co-simulation")
-    _controllers_option(a)
-    a.set_defaults(fn=_cmd_analyze)
     i = sub.add_parser("inspect", help="list the channels, signals, duration and metrics of a run log")
     i.add_argument("log", type=Path)
     i.set_defaults(fn=_cmd_inspect)
@@ -195,9 +131,27 @@ def parser() -> argparse.ArgumentParser:
     ls.set_defaults(fn=_cmd_list)
     d = sub.add_parser("describe", help="ports and parameters (unit, range, source) of an FMU or a controller")
     d.add_argument("name", help="FMU name (Leg), path to a .fmu, or controller module:Class (or its class name)")
-    _controllers_option(d)
+    controllers_option(d)
     d.set_defaults(fn=_cmd_describe)
+    _plugin_commands(sub)
     return p
+
+
+def _plugin_commands(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """The subcommands plug-ins registered, after the built-in ones; a plug-in left out, or one naming a
+    built-in command, is one line on stderr and the rest of the CLI works."""
+    plugins = registry()
+    problems = list(plugins.problems)
+    for name in sorted(plugins.commands):
+        command = plugins.commands[name]
+        if name in sub.choices:
+            problems.append(f"plug-in '{command.plugin}': command '{name}' is built in; the plug-in's is left out")
+            continue
+        c = sub.add_parser(name, help=command.help)
+        command.configure(c)
+        c.set_defaults(fn=command.run)
+    for problem in problems:
+        print(f"warning: {problem}", file=sys.stderr)
 
 
 def main(argv: list[str] | None = None) -> int:

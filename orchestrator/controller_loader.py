@@ -30,7 +30,7 @@ from orchestrator import paths
 from orchestrator.errors import ScenarioError, did_you_mean
 
 #: The project's top-level packages (pyproject.toml [tool.setuptools]); all live in paths.ROOT.
-PROJECT_PACKAGES = ("controllers", "kneecosim", "plants", "orchestrator")
+PROJECT_PACKAGES = ("controllers", "kneecosim", "plants", "orchestrator", "analyses")
 _USER_PREFIX = "_kneecosim_user_"
 _SYS_PATH_LOCK = threading.RLock()  # sys.path and sys.modules are process-wide
 

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from orchestrator.scenario_schema import GaitPhaseRmseMetric, RmseMetric, SaturationMetric
+from orchestrator.scenario_schema import FromSource, GaitPhaseRmseMetric, RmseMetric, SaturationMetric
 
 PHASES = ("stance", "swing_flexion", "swing_extension")
 
@@ -168,6 +168,8 @@ def saturation(
     out = MetricValues()
     window, why = _window(metric, times_s, stride_s)
     value = np.abs(np.asarray(signals[metric.signal], dtype=float))
+    if isinstance(metric.limit, FromSource):  # load_scenario replaces it by the number it names
+        raise ValueError(f"metric {metric.name}: limit {{from: {metric.limit.from_}}} was not resolved at load")
     limit = signals[metric.limit] if isinstance(metric.limit, str) else np.full(value.size, metric.limit)
     at_limit = value >= np.abs(limit) * (1.0 - 1e-9)
     out.put(metric.name, None if why else float(np.mean(at_limit[window])), why or "")

@@ -2,7 +2,8 @@
 
 Everything a run needs is checked here, before any result file exists: YAML syntax, unknown keys,
 ranges, trial files, FMU variables (names, causality, ranges, enumeration items), connections
-(ports, units, one driver per input) and that every FMU input is connected or given a value.
+(ports, units, one driver per input) and that every required FMU input is connected or given a value (the
+others keep their start values, which the resolved spec lists).
 """
 
 from __future__ import annotations
@@ -12,10 +13,13 @@ import hashlib
 import itertools
 import math
 import os
+import zipfile
+import zlib
 from dataclasses import dataclass, field
 from graphlib import CycleError, TopologicalSorter
 from pathlib import Path
 from typing import Any
+from xml.etree import ElementTree
 
 import yaml
 from pydantic import ValidationError
@@ -28,10 +32,12 @@ from orchestrator.errors import ScenarioError, did_you_mean
 from orchestrator.fmu_values import check_value, variable_hint
 from orchestrator.result_folder import check_inside
 from orchestrator.scenario_schema import (
+    ComponentConfig,
     ControllerConfig,
     FmuConfig,
     FromSource,
     GaitReferenceConfig,
+    SaturationMetric,
     ScenarioFile,
     SignalSourceConfig,
     parse_connection,
@@ -40,7 +46,7 @@ from orchestrator.scenario_windows import check_windows
 from orchestrator.schema_errors import data_loc, schema_problem
 from orchestrator.sources import GaitSource, SignalSource
 from orchestrator.yaml_lines import line_of, load_with_lines, read_text_file
-from plants.fmu import VariableInfo, describe
+from plants.fmu import FmuError, VariableInfo, calculated_parameter_values, describe
 from plants.fmu_archive import FmuArchiveError, check_fmu_archive
 
 
@@ -121,8 +127,22 @@ def _parse_override(text: str, file: str) -> tuple[list[str], Any]:
 _COMPONENT_KEYS = {"kind", "fmu", "parameters", "inputs", "trial", "start_phase", "period_s", "class", "outputs"}
 
 
+def _fmu_input_names(comp: dict[str, Any], file: str) -> list[str]:
+    """Inputs of a component's FMU from its modelDescription, so that `--set comp.x=v` finds an input the
+    scenario does not list; empty when the FMU cannot be read (loading the scenario then says why)."""
+    ref = comp.get("fmu")
+    if comp.get("kind") != "fmu" or not isinstance(ref, str):
+        return []
+    try:
+        path = _fmu_file(ref, Path(file).parent)
+        return list(fmu_inputs(path)) if path is not None else []
+    except (OSError, ValueError, KeyError, EOFError, RuntimeError, zipfile.BadZipFile, zlib.error, SyntaxError):
+        return []  # missing, not a zip, no or malformed modelDescription.xml (ParseError is a SyntaxError)
+
+
 def apply_overrides(data: dict[str, Any], overrides: list[str], file: str = "--set") -> dict[str, Any]:
-    """Apply `--set` overrides: `comp.param=v` (parameter or constant input), or any key path."""
+    """Apply `--set` overrides: `comp.param=v` (parameter or constant input), or any key path;
+    `duration.seconds` and `duration.strides` each replace the other (a run has one length)."""
     data = copy.deepcopy(data)
     for text in overrides:
         keys, value = _parse_override(text, file)
@@ -134,8 +154,11 @@ def apply_overrides(data: dict[str, Any], overrides: list[str], file: str = "--s
             if not isinstance(comp.get("inputs") or {}, dict):
                 raise ScenarioError(file, f"components.{keys[0]}.inputs", "must be a mapping of input values")
             name = ".".join(keys[1:])
-            section = "inputs" if name in (comp.get("inputs") or {}) else "parameters"
-            keys = ["components", keys[0], section, name]
+            params = comp.get("parameters")
+            listed = name in (comp.get("inputs") or {}) or (isinstance(params, dict) and name in params)
+            # An input the file leaves at its default is found in the FMU: `--set sensors.imu.fault_bias=0.1`.
+            is_input = name in (comp.get("inputs") or {}) or (not listed and name in _fmu_input_names(comp, file))
+            keys = ["components", keys[0], "inputs" if is_input else "parameters", name]
         node = data
         for depth, key in enumerate(keys[:-1]):
             if key not in node:
@@ -145,6 +168,8 @@ def apply_overrides(data: dict[str, Any], overrides: list[str], file: str = "--s
                 raise ScenarioError(file, f"--set {'.'.join(keys)}", f"{where} is not a mapping, so it has no keys")
             node = node[key]
         node[keys[-1]] = value
+        if len(keys) == 2 and keys[0] == "duration" and keys[1] in ("seconds", "strides"):
+            node.pop("strides" if keys[1] == "seconds" else "seconds", None)  # one run length replaces the other
     return data
 
 
@@ -196,6 +221,41 @@ def derived_seed(scenario_seed: int, component: str) -> int:
     """Deterministic per-component seed in [0, 2^31 - 1] from the scenario seed and the component name."""
     digest = hashlib.sha256(f"{scenario_seed}:{component}".encode()).digest()
     return int.from_bytes(digest[:4], "little") & 0x7FFFFFFF
+
+
+#: Where an FMU marks an input that has no sensible default. FMI 2.0 gives every input a start value, so the
+#: mark is a tool annotation any FMU can carry: <Annotations><Tool name="kneecosim"><Input required="true"/>.
+_REQUIRED_MARK = "Annotations/Tool[@name='kneecosim']/Input"
+
+
+def fmu_inputs(path: Path) -> dict[str, bool]:
+    """Every input of the FMU's modelDescription, in its order, and whether the FMU marks it required."""
+    with zipfile.ZipFile(path) as zf:
+        root = ElementTree.fromstring(zf.read("modelDescription.xml"))
+    return {
+        str(sv.get("name")): any(mark.get("required") in ("true", "1") for mark in sv.iterfind(_REQUIRED_MARK))
+        for sv in root.iterfind("ModelVariables/ScalarVariable[@causality='input']")
+    }
+
+
+def required_inputs(path: Path) -> frozenset[str]:
+    """Inputs the FMU's modelDescription marks required (no sensible default): a scenario must connect or
+    set them; every other input keeps its start value when left out, as FMI 2.0 defines for any FMU."""
+    return frozenset(name for name, required in fmu_inputs(path).items() if required)
+
+
+def _start_value(info: VariableInfo) -> float | int | bool | str | None:
+    """An input's start value from the modelDescription (text there) as a scenario would write it: a number,
+    true/false, or an enumeration's item name; None when it has none."""
+    start = info.start
+    if not isinstance(start, str):
+        return start
+    if info.type == "Real":
+        return float(start)
+    if info.type == "Boolean":
+        return start.strip() in ("true", "1")
+    number = int(start)
+    return next((item for item, value in info.enum_items if value == number), number)
 
 
 def _resolve_fmu(
@@ -269,17 +329,80 @@ def _period_ticks(chk: _Checker, name: str, period_s: float | None, step_s: floa
     return ticks
 
 
+class _LoadValues:
+    """What a {from: <component>.<name>} may name at load time: the resolved FMU components and the
+    sources; calculated parameters are evaluated once per FMU component."""
+
+    def __init__(self, fmus: dict[str, ResolvedFmu], sources: dict[str, GaitSource | SignalSource]) -> None:
+        self.fmus = fmus
+        self.sources = sources
+        self._calculated: dict[str, dict[str, float]] = {}
+
+    def value(self, chk: _Checker, where: tuple[object, ...], ref: FromSource) -> float:
+        """An FMU component's parameter (its scenario value, else its start value), its calculated parameter
+        (the FMU initialized with the scenario's parameters and constant inputs), or a gait source's
+        mass_kg / height_m; a one-line error naming what may be named otherwise."""
+        comp, name = ref.from_.split(".")
+        fmu = self.fmus.get(comp)
+        if fmu is not None:
+            kinds = ("parameter", "calculatedParameter")
+            numbers = [n for n, v in fmu.variables.items() if v.causality in kinds and v.type in ("Real", "Integer")]
+            info = fmu.variables.get(name)
+            if info is None or info.causality not in kinds or info.type not in ("Real", "Integer"):
+                what = "no such variable" if info is None else f"{name} is a {info.type} {info.causality}"
+                raise chk.fail(
+                    where,
+                    f"'{ref.from_}' names no number of {fmu.path.name} ({what}){did_you_mean(name, numbers)}; "
+                    f"allowed: its Real or Integer parameters and calculated parameters: {', '.join(numbers)}",
+                )
+            if info.causality == "parameter":
+                return float(fmu.parameters.get(name, str(info.start)))
+            if comp not in self._calculated:
+                try:
+                    self._calculated[comp] = calculated_parameter_values(fmu.path, {**fmu.parameters, **fmu.inputs})
+                except (FmuError, FmuArchiveError) as exc:
+                    raise chk.fail(where, f"'{ref.from_}' cannot be evaluated: {exc}") from None
+            return self._calculated[comp][name]
+        source = self.sources.get(comp)
+        if isinstance(source, GaitSource) and name in ("mass_kg", "height_m"):
+            value = getattr(source, name)
+            if value is None:
+                raise chk.fail(where, f"'{comp}' has no {name} for this trial; give the value explicitly")
+            return float(value)
+        hint = did_you_mean(comp, [*self.fmus, *self.sources])
+        raise chk.fail(
+            where,
+            f"'{ref.from_}' names no value{hint}; allowed: <fmu component>.<parameter or calculated parameter>, "
+            "<gait source>.mass_kg, .height_m",
+        )
+
+
 def _resolve_controller(
-    name: str, cfg: ControllerConfig, chk: _Checker, step_s: float, base: Path, controller_dirs: tuple[Path, ...]
+    name: str,
+    cfg: ControllerConfig,
+    chk: _Checker,
+    step_s: float,
+    base: Path,
+    controller_dirs: tuple[Path, ...],
+    values: _LoadValues,
 ) -> ResolvedController:
     """Instantiate a controller from the project's packages, the scenario's folder or a --controllers folder
-    (nothing else is imported); a class or parameter it cannot use is a one-line error."""
+    (nothing else is imported); a class or parameter it cannot use is a one-line error. A parameter or
+    constant input written {from: <component>.<name>} takes that component's value (_LoadValues.value)."""
     try:
         cls = resolve_class(cfg.class_, base, controller_dirs)
     except ControllerRefError as exc:
         raise chk.fail(("components", name, "class"), str(exc)) from None
+    params = {
+        k: values.value(chk, ("components", name, "parameters", k), v) if isinstance(v, FromSource) else v
+        for k, v in cfg.parameters.items()
+    }
+    constants = {
+        k: values.value(chk, ("components", name, "inputs", k), v) if isinstance(v, FromSource) else v
+        for k, v in cfg.inputs.items()
+    }
     try:
-        controller = cls(name, **cfg.parameters)
+        controller = cls(name, **params)
     except (ValueError, TypeError) as exc:  # a value the class rejects, or one of a type it cannot use
         problem = str(exc) if isinstance(exc, ValueError) else f"{cls.__name__} rejects them (TypeError: {exc})"
         raise chk.fail(("components", name, "parameters"), problem or type(exc).__name__) from None
@@ -287,7 +410,20 @@ def _resolve_controller(
     for iname in cfg.inputs:
         if iname not in inputs:
             raise chk.fail(("components", name, "inputs", iname), f"unknown input; allowed: {', '.join(inputs)}")
-    return ResolvedController(name, controller, dict(cfg.inputs), 1)
+    return ResolvedController(name, controller, constants, 1)
+
+
+def _metric_limits(chk: _Checker, spec: ScenarioFile, values: _LoadValues) -> ScenarioFile:
+    """The spec with each saturation limit written {from: ...} replaced by the number it names (which the
+    metric uses and scenario.resolved.yaml shows)."""
+    metrics = list(spec.metrics)
+    for k, metric in enumerate(metrics):
+        if isinstance(metric, SaturationMetric) and isinstance(metric.limit, FromSource):
+            limit = values.value(chk, ("metrics", k, "limit"), metric.limit)
+            if not limit > 0.0:
+                raise chk.fail(("metrics", k, "limit"), f"'{metric.limit.from_}' is {limit:g}; a limit must be > 0")
+            metrics[k] = metric.model_copy(update={"limit": limit})
+    return spec.model_copy(update={"metrics": metrics}) if metrics != list(spec.metrics) else spec
 
 
 def _evaluation_order(
@@ -377,11 +513,13 @@ def load_scenario(
             sources[name] = SignalSource(name, cfg, seed=derived_seed(spec.seed, name))
     controllers: dict[str, ResolvedController] = {}
     periods: dict[str, int] = {}
-    for name, cfg in spec.components.items():
+    for name, cfg in spec.components.items():  # FMUs first: a controller may take {from:} values of them
         if isinstance(cfg, FmuConfig):
             fmus[name] = _resolve_fmu(name, cfg, chk, base, sources, spec.seed)
-        elif isinstance(cfg, ControllerConfig):
-            controllers[name] = _resolve_controller(name, cfg, chk, spec.step_s, base, dirs)
+    load_values = _LoadValues(fmus, sources)
+    for name, cfg in spec.components.items():
+        if isinstance(cfg, ControllerConfig):
+            controllers[name] = _resolve_controller(name, cfg, chk, spec.step_s, base, dirs, load_values)
         if isinstance(cfg, FmuConfig | ControllerConfig):
             periods[name] = _period_ticks(chk, name, cfg.period_s, spec.step_s)
             if isinstance(cfg, ControllerConfig):
@@ -441,16 +579,47 @@ def load_scenario(
             raise chk.fail(where, f"{dst}.{dport} is connected and also given a constant in inputs")
         driven[(dst, dport)] = k
         connections.append(Connection(src, sport, dst, dport, unit_src))
+    # An FMU input left out keeps its start value unless the FMU marks it required; the defaults are written
+    # into the spec too, so scenario.resolved.yaml lists them and re-runs the same.
+    defaulted: dict[str, ComponentConfig] = {}
     for name, units in input_units.items():
         missing = [n for n in units if (name, n) not in driven and n not in constants[name]]
-        if missing:
+        if not missing:
+            continue
+        fmu = fmus.get(name)
+        if fmu is None:
             raise chk.fail(
                 ("components", name, "inputs"),
                 f"inputs neither connected nor given a value: {', '.join(missing)}",
             )
+        required = required_inputs(fmu.path)
+        no_default = [n for n in missing if n in required or fmu.variables[n].start is None]
+        if no_default:
+            listed = ", ".join(f"{name}.{n}" for n in no_default)
+            them = "it" if len(no_default) == 1 else "them"
+            raise chk.fail(
+                ("components", name, "inputs"),
+                f"{listed}: no default ({fmu.path.name} marks {them} required); connect {them} or set {them} in inputs",
+            )
+        cfg = spec.components[name]
+        assert isinstance(cfg, FmuConfig)
+        values = {}
+        for iname in missing:
+            info = fmu.variables[iname]
+            checked = check_value(chk, ("components", name, "inputs", iname), info, _start_value(info))
+            if info.type == "Real":
+                fmu.inputs[iname] = float(checked)
+            else:  # as an explicit Boolean/Integer constant: set like a start value
+                fmu.parameters[iname] = checked
+            values[iname] = checked
+        defaulted[name] = cfg.model_copy(update={"inputs": {**cfg.inputs, **values}})
+    if defaulted:
+        components = {n: defaulted.get(n, c) for n, c in spec.components.items()}
+        spec = spec.model_copy(update={"components": components})
     order = _evaluation_order(chk, spec, fmus, controllers, connections)
 
     gait_names = [n for n, src in sources.items() if isinstance(src, GaitSource)]
+    spec = _metric_limits(chk, spec, load_values)
     for k, metric in enumerate(spec.metrics):
         keys = ("signal", "reference") if hasattr(metric, "reference") else ("signal",)
         limit = getattr(metric, "limit", None)

@@ -50,6 +50,24 @@ def _parameter_value(value: Any, handler: ValidatorFunctionWrapHandler) -> Any:
 
 ParameterValue = Annotated[bool | int | float | str | FromSource, WrapValidator(_parameter_value)]
 
+
+def _controller_value(value: Any, handler: ValidatorFunctionWrapHandler) -> Any:
+    """A controller parameter or constant input: a number, or a value another component holds, taken at
+    load time (orchestrator.scenario); one error saying so instead of each union member's."""
+    try:
+        return handler(value)
+    except ValidationError:
+        if isinstance(value, dict):
+            return FromSource.model_validate(value)
+        raise PydanticCustomError(
+            "controller_value", "must be a number or {from: <fmu component>.<parameter or calculated parameter>}"
+        ) from None
+
+
+#: A number, or {from: act.pwm_full_scale}: an FMU component's parameter (its scenario value, else its start
+#: value) or calculated parameter (evaluated from those), or a gait source's mass_kg / height_m.
+ControllerValue = Annotated[float | FromSource, WrapValidator(_controller_value)]
+
 _INPUT_SCALAR: TypeAdapter[bool | float] = TypeAdapter(bool | float)
 
 
@@ -223,8 +241,8 @@ class ControllerConfig(Strict):
 
     kind: Literal["controller"]
     class_: str = Field(alias="class", pattern=r"^[A-Za-z_][\w.]*:[A-Za-z_]\w*$")
-    parameters: dict[str, float] = Field(default_factory=dict)
-    inputs: dict[str, float] = Field(default_factory=dict)
+    parameters: dict[str, ControllerValue] = Field(default_factory=dict)
+    inputs: dict[str, ControllerValue] = Field(default_factory=dict)
     period_s: Period | None = None
 
 
@@ -295,12 +313,13 @@ class GaitPhaseRmseMetric(Strict):
 
 class SaturationMetric(Strict):
     """Fraction of time a command sits at its limit (|signal| >= limit·(1 − 1e-9)), overall and, with
-    `gait`, per gait phase as in gait_phase_rmse; `limit` a number or another signal (e.g. a speed limit)."""
+    `gait`, per gait phase as in gait_phase_rmse; `limit` a number, another signal (e.g. a speed limit) or a
+    component's value taken at load time as for a controller parameter (e.g. {from: act.pwm_full_scale})."""
 
     kind: Literal["saturation"]
     name: str = Field(pattern=_NAME)
     signal: str
-    limit: Annotated[float, Field(gt=0)] | str
+    limit: Annotated[float, Field(gt=0)] | str | FromSource
     gait: str | None = Field(default=None, pattern=_NAME)
     strides: StrideWindow | None = None
 

@@ -363,3 +363,12 @@ def check_range(info: VariableInfo, value: float) -> str | None:
     if not lo <= value <= hi:
         return f"must lie in [{lo:g}, {hi:g}] {info.unit or ''}".rstrip()
     return None
+
+
+def calculated_parameter_values(fmu_path: Path, values: Mapping[str, float | int | bool | str]) -> dict[str, float]:
+    """Every calculated parameter of an FMU with `values` set (parameters, constant inputs): one instance,
+    initialized at t = 0, read and freed. FmuError when the FMU refuses a value or its initialization."""
+    with FmuHandle(fmu_path, "calculated_parameters") as h:
+        h.set_values(values)
+        h.initialize(0.0)
+        return {n: h.get_value(n) for n, v in h.variables.items() if v.causality == "calculatedParameter"}

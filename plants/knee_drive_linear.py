@@ -10,7 +10,7 @@ Linearized at rest (knee velocity 0) at knee angle theta0 with the thigh fixed a
 fmus/Leg/README.md eq. 2):
 
     J_tot dω/dt = -(K_g - k_N) dθ - (b_p + B_f + B_eta) dω + N k_t di        (shank + declared rotor inertia)
-    L di/dt     = (V_supply / 255) dpwm - R di - k_t N dω                       (motor, amplifier below its limit)
+    L di/dt     = (V_supply / pwm_full_scale) dpwm - R di - k_t N dω            (motor, amplifier below its limit)
 
 with J_tot = J_leg + J_m N², K_g = m g c cos(thigh - theta0) (gravity), k_N = N' k_t i0 (the ratio N(θ)
 changes the holding torque N k_t i0 with the angle), B_f = N² (tau_c / w_eps + b_viscous) (tanh-smoothed
@@ -64,6 +64,7 @@ _ACTUATOR_PARAMETERS = (
     "w_eps",
     "tau_eps",
     "average_torque",
+    "pwm_full_scale",
 )
 _LEG_PARAMETERS = ("g", "b_passive", "mode")
 
@@ -115,7 +116,7 @@ class KneeDrive:
     w_eps: float
     tau_eps: float
     average_torque: bool
-    pwm_full_scale: float  # |pwm| that applies V_supply: the range of the pwm input (Actuator README eq. 4)
+    pwm_full_scale: float  # |pwm| that applies V_supply (Actuator README eq. 4)
     # Actuator at theta0 (evaluated)
     eta: float  # eta_gear * eta_screw (calculatedParameter eta_total)
     J_motor: float  # J_rotor + J_gear (calculatedParameter J_rotor_total), kg.m2
@@ -186,8 +187,9 @@ class KneeDrive:
 
     @property
     def pwm_per_knee_speed(self) -> float:
-        """PWM whose voltage equals the back-EMF of one rad/s of knee speed, 255 k_t N / V_supply (k_e = k_t):
-        the velocity feedforward of a moving target, s/rad."""
+        """PWM whose voltage equals the back-EMF of one rad/s of knee speed, k_t N / (V_supply / pwm_full_scale)
+        (k_e = k_t): the velocity feedforward of a moving target, s/rad. At theta0 = the Actuator's phi_nominal this
+        is, to the last bit, the Actuator's calculated parameter pwm_per_knee_speed (same arithmetic)."""
         return self.k_t * self.N / self.volts_per_pwm
 
     @property
@@ -241,7 +243,6 @@ def knee_drive(
         theta0=theta0,
         thigh_phi=thigh_phi,
         **{k: (bool(act[k]) if k == "average_torque" else float(act[k])) for k in _ACTUATOR_PARAMETERS},  # type: ignore[arg-type]
-        pwm_full_scale=float(describe(read_model_description(str(actuator_fmu)))["pwm"].max or math.nan),
         eta=a["eta_total"],
         J_motor=a["J_rotor_total"],
         N=a["ratio"],

@@ -28,7 +28,6 @@ components:
   clutch:
     kind: fmu
     fmu: Clutch
-    inputs: {power_ok: true}
   leg:
     kind: fmu
     fmu: Leg
@@ -37,7 +36,7 @@ components:
       body_mass: {from: gait.mass_kg}
       body_height: {from: gait.height_m}
       init_from_reference: true
-    inputs: {K_h: 30.0, B_h: 1.0, J_device: 0.0}
+    inputs: {K_h: 30.0, B_h: 1.0}
 
 connections:
   - gait.thigh_phi -> leg.thigh.phi

@@ -1,7 +1,7 @@
 # Frequency-response validation of the knee drive's linear model (plants/knee_drive_linear.py): seed 001's
 # prosthesis (Actuator.fmu + Leg.fmu in prosthesis mode, thigh fixed vertical) held at 30 deg by the knee
 # PID (KneePid on the encoder, 1 kHz, wired as in prosthesis_treadmill.yaml), with a random-phase odd
-# multisine added to the PWM at the plant input (orchestrator.freqresp:PlantInputInjection).
+# multisine added to the PWM at the plant input (controllers.excitation:PlantInputInjection).
 #
 # Why closed loop: open loop, the shank hangs on gravity (3.1 N.m/rad net of the lever's ratio change)
 # against the back-EMF damping (~330 N.m.s/rad), a 106 s time constant: a held bias PWM cannot keep an operating point and the start-up
@@ -18,7 +18,7 @@
 #   friction and efficiency smoothing (at 1.0 PWM it reaches 63 rad/s and the response is 0.1 dB high).
 #
 # `kneecosim analyze scenarios/prosthesis_freqresp.yaml` runs it and compares with the model;
-# tests/orchestrator/test_freqresp.py asserts 1 dB / 5 deg / coherence 0.95 from 0.1 Hz to 100 Hz.
+# tests/analyses/test_freqresp.py asserts 1 dB / 5 deg / coherence 0.95 from 0.1 Hz to 100 Hz.
 name: prosthesis_freqresp
 description: Knee drive frequency response, multisine at the PWM, PID-held at 30 deg, thigh vertical
 step_s: 0.001
@@ -33,35 +33,31 @@ components:
     outputs:
       d: {type: multisine, unit: "1", period_s: 10.0, f_min_hz: 0.1, f_max_hz: 100.0, lines_per_decade: 10,
           odd_only: true, amplitude: 0.3, slope_db_per_decade: 0.0, realizations: 2, periods_per_realization: 2}
-      target: {type: constant, unit: rad, value: 0.5235987755982988}   # 30 deg
-      limit: {type: constant, unit: "1", value: 255.0}
   pid:
     kind: controller
     class: controllers.prosthesis.pid:KneePid
+    parameters: {pwm_max: {from: act.pwm_full_scale}}
+    # held where the Leg starts (30 deg), with no speed limit below the driver's full scale
+    inputs: {knee.target: {from: leg.phi_start}, speed_limit: {from: act.pwm_full_scale}}
   inject:
     kind: controller
-    class: orchestrator.freqresp:PlantInputInjection
+    class: controllers.excitation:PlantInputInjection
+    parameters: {limit: {from: act.pwm_full_scale}}
   act: {kind: fmu, fmu: Actuator}
   leg:
     kind: fmu
     fmu: Leg
     parameters: {mode: prosthesis, init_from_reference: false, phi_start: 0.5235987755982988, w_start: 0.0}
     inputs: {thigh.phi: 0.0, thigh.w: 0.0, thigh.a: 0.0, thigh.j: 0.0, ref.phi: 0.0, ref.w: 0.0, ref.a: 0.0,
-             ref.j: 0.0, ref.tau: 0.0, K_h: 0.0, B_h: 0.0}
+             ref.j: 0.0}
   sensors:
     kind: fmu
     fmu: Sensors
     parameters: {encoder.bits: 20}
-    inputs: {thigh.phi: 0.0, thigh.w: 0.0, thigh.a: 0.0, crank.tau: 0.0,
-             encoder.fault_dropout: false, encoder.fault_stuck: false, encoder.fault_bias: 0.0,
-             imu.fault_dropout: false, imu.fault_stuck: false, imu.fault_bias: 0.0, imu.fault_bias_acc_x: 0.0,
-             imu.fault_bias_acc_y: 0.0, stringpot.fault_dropout: false, stringpot.fault_stuck: false,
-             stringpot.fault_bias: 0.0, bridge.fault_dropout: false, bridge.fault_stuck: false,
-             bridge.fault_bias: 0.0}
+    inputs: {thigh.phi: 0.0, thigh.w: 0.0, thigh.a: 0.0}
+    # crank.tau and the fault inputs keep their start values (0, no fault): scenario.resolved.yaml lists them
 
 connections:
-  - excitation.target -> pid.knee.target
-  - excitation.limit -> pid.speed_limit
   - sensors.encoder.phi -> pid.knee.phi
   - pid.pwm -> inject.u
   - excitation.d -> inject.d

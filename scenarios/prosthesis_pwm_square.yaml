@@ -37,9 +37,6 @@ components:
       ref.w: 0.0
       ref.a: 0.0
       ref.j: 0.0
-      ref.tau: 0.0
-      K_h: 0.0
-      B_h: 0.0
 
 connections:
   - cmd.pwm -> act.pwm

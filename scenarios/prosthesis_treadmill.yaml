@@ -23,27 +23,24 @@ components:
     kind: controller
     class: controllers.prosthesis.state_machine:ProsthesisStateMachine
     period_s: 0.01
+    parameters: {pwm_max: {from: act.pwm_full_scale}}   # M_lim never exceeds the driver's full scale
   pid:
     kind: controller
     class: controllers.prosthesis.pid:KneePid
+    parameters: {pwm_max: {from: act.pwm_full_scale}}
   act: {kind: fmu, fmu: Actuator}
   leg:
     kind: fmu
     fmu: Leg
     parameters: {mode: prosthesis, init_from_reference: true}
-    inputs: {ref.tau: 0.0, K_h: 0.0, B_h: 0.0}
+    # ref.tau, K_h, B_h act in human mode only: they keep their start values (0)
   sensors:
     kind: fmu
     fmu: Sensors
     # tilt filter: 1 s gives 1.7° rms against the thigh angle in walking, 0.5 s 3.0°, 2 s 2.0° (WBDS01 T01);
     # it starts settled, as on a prosthesis switched on before walking
     parameters: {imu.tilt_tau: 1.0, imu.tilt_start_settled: true}
-    inputs: {crank.tau: 0.0,
-             encoder.fault_dropout: false, encoder.fault_stuck: false, encoder.fault_bias: 0.0,
-             imu.fault_dropout: false, imu.fault_stuck: false, imu.fault_bias: 0.0, imu.fault_bias_acc_x: 0.0,
-             imu.fault_bias_acc_y: 0.0, stringpot.fault_dropout: false, stringpot.fault_stuck: false,
-             stringpot.fault_bias: 0.0, bridge.fault_dropout: false, bridge.fault_stuck: false,
-             bridge.fault_bias: 0.0}
+    # crank.tau and the fault inputs keep their start values (0, no fault): scenario.resolved.yaml lists them
 
 connections:
   - gait.thigh_phi -> leg.thigh.phi
@@ -78,7 +75,8 @@ metrics:
   - {kind: rmse, name: knee_rmse_deg, signal: leg.knee.phi, reference: gait.knee_phi, unit: deg, per_stride: true}
   - {kind: gait_phase_rmse, name: knee_deg, signal: leg.knee.phi, reference: gait.knee_phi, gait: gait,
      unit: deg, strides: [2, 10]}
-  - {kind: saturation, name: pwm_at_255, signal: pid.pwm, limit: 255, gait: gait, strides: [2, 10]}
+  - {kind: saturation, name: pwm_at_full_scale, signal: pid.pwm, limit: {from: act.pwm_full_scale}, gait: gait,
+     strides: [2, 10]}
   - {kind: saturation, name: pwm_at_limit, signal: pid.pwm, limit: fsm.speed_limit, gait: gait, strides: [2, 10]}
 
 plots:

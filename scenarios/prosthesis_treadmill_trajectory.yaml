@@ -17,33 +17,31 @@ components:
   traj:
     kind: controller
     class: controllers.prosthesis.trajectory_target:TrajectoryKneeTarget
+    parameters: {pwm_max: {from: act.pwm_full_scale}}
   pid:
     kind: controller
     class: controllers.prosthesis.pid:KneePidFeedforward
-    # retuned by `kneecosim analyze` (PM >= 60 deg, GM >= 10 dB, a 5 deg step within 255 PWM, at 30 deg knee,
-    # thigh vertical): GM 24.7 dB, PM 75.7 deg, crossover 7.1 Hz, bandwidth 9.2 Hz (KneePid's defaults:
-    # 2.1 Hz); Kv = the PWM whose back-EMF and friction match a knee speed, 255 k_e N / V_supply + the
-    # linearized losses at 30 deg (analysis.json: model.pwm_per_knee_speed_s_per_rad).
+    # retuned by `kneecosim analyze` (PM >= 60 deg, GM >= 10 dB, a 5 deg step within the full-scale PWM, at
+    # 30 deg knee, thigh vertical): GM 24.7 dB, PM 75.7 deg, crossover 7.1 Hz, bandwidth 9.2 Hz (KneePid's
+    # defaults: 2.1 Hz); Kv = the PWM whose voltage matches the back-EMF of a knee speed, the Actuator's
+    # calculated parameter pwm_per_knee_speed = k_e N(phi_nominal) / (V_supply / pwm_full_scale) at its
+    # phi_nominal = 30 deg, the number analysis.json reports as model.pwm_per_knee_speed_s_per_rad there.
     # tests/orchestrator/test_prosthesis_treadmill.py checks these against the analysis.
-    parameters: {Kp: 2725.35, Ki: 12201.2, Kd: 0.0, Kv: 56.90}
+    parameters: {Kp: 2725.35, Ki: 12201.2, Kd: 0.0, Kv: {from: act.pwm_per_knee_speed},
+                 pwm_max: {from: act.pwm_full_scale}}
   act: {kind: fmu, fmu: Actuator}
   leg:
     kind: fmu
     fmu: Leg
     parameters: {mode: prosthesis, init_from_reference: true}
-    inputs: {ref.tau: 0.0, K_h: 0.0, B_h: 0.0}
+    # ref.tau, K_h, B_h act in human mode only: they keep their start values (0)
   sensors:
     kind: fmu
     fmu: Sensors
     # tilt filter: 1 s gives 1.7° rms against the thigh angle in walking, 0.5 s 3.0°, 2 s 2.0° (WBDS01 T01);
     # it starts settled, as on a prosthesis switched on before walking
     parameters: {imu.tilt_tau: 1.0, imu.tilt_start_settled: true}
-    inputs: {crank.tau: 0.0,
-             encoder.fault_dropout: false, encoder.fault_stuck: false, encoder.fault_bias: 0.0,
-             imu.fault_dropout: false, imu.fault_stuck: false, imu.fault_bias: 0.0, imu.fault_bias_acc_x: 0.0,
-             imu.fault_bias_acc_y: 0.0, stringpot.fault_dropout: false, stringpot.fault_stuck: false,
-             stringpot.fault_bias: 0.0, bridge.fault_dropout: false, bridge.fault_stuck: false,
-             bridge.fault_bias: 0.0}
+    # crank.tau and the fault inputs keep their start values (0, no fault): scenario.resolved.yaml lists them
 
 connections:
   - gait.thigh_phi -> leg.thigh.phi
@@ -79,7 +77,8 @@ metrics:
   - {kind: rmse, name: knee_rmse_deg, signal: leg.knee.phi, reference: gait.knee_phi, unit: deg, per_stride: true}
   - {kind: gait_phase_rmse, name: knee_deg, signal: leg.knee.phi, reference: gait.knee_phi, gait: gait,
      unit: deg, strides: [2, 10]}
-  - {kind: saturation, name: pwm_at_255, signal: pid.pwm, limit: 255, gait: gait, strides: [2, 10]}
+  - {kind: saturation, name: pwm_at_full_scale, signal: pid.pwm, limit: {from: act.pwm_full_scale}, gait: gait,
+     strides: [2, 10]}
   - {kind: saturation, name: pwm_at_limit, signal: pid.pwm, limit: traj.speed_limit, gait: gait, strides: [2, 10]}
 
 plots:

@@ -2,7 +2,8 @@
 
 Derivative on the measurement (no kick when the target jumps), integral by backward Euler, and
 anti-windup by conditional integration: the integral is frozen while the output is saturated and the
-error would push it further into saturation. The output is clipped to ±min(255, speed_limit).
+error would push it further into saturation. The output is clipped to ±min(pwm_max, speed_limit), pwm_max
+being the actuator's PWM full scale (a scenario gives {from: act.pwm_full_scale}).
 Meant to run at 1 kHz; the step is the difference of the simulation times it is called with.
 `KneePidFeedforward` adds a velocity feedforward for targets that are trajectories, not steps.
 """
@@ -23,7 +24,7 @@ class KneePid(Controller):
         Port("knee.phi", "rad", "encoder knee angle, + flexion"),
         Port("speed_limit", "1", "PWM magnitude limit M_lim"),
     )
-    outputs = (Port("pwm", "1", "motor command in [-255, 255], + flexes"),)
+    outputs = (Port("pwm", "1", "motor command in [-pwm_max, pwm_max], + flexes"),)
     parameters = {  # noqa: RUF012
         "Kp": Parameter("1/rad", 800.0, 0.0, 1e6, "proportional gain", "assumption: seed 001 gives no gains"),
         "Ki": Parameter("1/(rad.s)", 200.0, 0.0, 1e6, "integral gain", "assumption: seed 001 gives no gains"),
@@ -36,6 +37,7 @@ class KneePid(Controller):
             "assumption; at 10 one 12-bit encoder count moves the output 16.6 PWM and the loop limit-cycles at rest",
         ),
         "anti_windup": Parameter("1", 1.0, 0.0, 1.0, "1 conditional integration, 0 none (for comparison)", "design"),
+        "pwm_max": PWM_MAX,
     }
 
     def reset(self) -> None:
@@ -48,7 +50,7 @@ class KneePid(Controller):
 
     def step(self, t: float, inputs: np.ndarray) -> np.ndarray:
         target, phi, m_lim = (float(v) for v in inputs[:3])
-        limit = min(max(m_lim, 0.0), PWM_MAX)
+        limit = min(max(m_lim, 0.0), self.values["pwm_max"])
         error = target - phi
         dt = 0.0 if self._last is None else t - self._last[0]
         rate = (phi - self._last[1]) / dt if self._last is not None and dt > 0.0 else 0.0
@@ -78,7 +80,8 @@ class KneePidFeedforward(KneePid):
             0.0,
             1e4,
             "velocity feedforward, PWM per rad/s of target velocity",
-            "plants.loop_analysis: 255 k_e N / V_supply from the Actuator's parameters (scenario sets it)",
+            "the Actuator's pwm_per_knee_speed, k_e N(phi_nominal) / (V_supply / pwm_full_scale): a scenario "
+            "writes {from: <actuator>.pwm_per_knee_speed}",
         ),
     }
 

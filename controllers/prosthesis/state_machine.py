@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from controllers.prosthesis.hip_features import HipFeatureTracker
-from controllers.prosthesis.knee_target import knee_amplitude, speed_limit
+from controllers.prosthesis.knee_target import CA_KNEE, PWM_MAX, STILL_TIMEOUT, STILL_W, knee_amplitude, speed_limit
 from kneecosim.component import Controller, Parameter, Port
 
 STANCE = 0
@@ -48,7 +48,7 @@ class ProsthesisStateMachine(Controller):
         Port("speed_limit", "1", "actuator PWM magnitude limit M_lim"),
     )
     parameters = {  # noqa: RUF012
-        "CA_knee": Parameter("1", 1.8, 0.0, 5.0, "knee amplitude per hip peak-to-peak", f"{SEED} Eq. 1, section 3.1"),
+        "CA_knee": CA_KNEE,
         "CM_lim": Parameter(
             "s/rad",
             175.8,
@@ -74,8 +74,8 @@ class ProsthesisStateMachine(Controller):
         "hip_w_mean_initial": Parameter(
             "rad/s", 0.77, 0.0, 20.0, "ω̄_hip before the first stride", f"{SEED} Eq. 2 example (4.4° per 0.1 s)"
         ),
-        "timeout": Parameter("s", 0.5, 0.0, 10.0, "still time in swing flexion before straightening", "assumption"),
-        "still_w": Parameter("rad/s", 0.1, 0.0, 10.0, "|hip.w| below which the thigh counts as still", "assumption"),
+        "timeout": STILL_TIMEOUT,
+        "still_w": STILL_W,
         "hysteresis": Parameter("rad", 0.035, 1e-4, 1.0, "extremum confirmation for stride detection", "assumption"),
         "hysteresis_ratio": Parameter(
             "1",
@@ -85,6 +85,7 @@ class ProsthesisStateMachine(Controller):
             "extremum confirmation per last Hip_pp (the larger of the two applies)",
             "assumption: terminal-swing thigh dips reach 3-5° of a 40° swing in fast walking (Fukuchi T07)",
         ),
+        "pwm_max": PWM_MAX,
     }
 
     def reset(self) -> None:
@@ -92,7 +93,7 @@ class ProsthesisStateMachine(Controller):
         self.state = STANCE
         self.threshold = self.values["threshold_initial"]
         self.target = 0.0
-        self.limit = speed_limit(self.values["hip_w_mean_initial"], self.values["CM_lim"])
+        self.limit = speed_limit(self.values["hip_w_mean_initial"], self.values["CM_lim"], self.values["pwm_max"])
         self._w_prev: float | None = None
         self._still_since: float | None = None
 
@@ -114,7 +115,7 @@ class ProsthesisStateMachine(Controller):
             hip_w_mean = last.hip_w_mean if last else self.values["hip_w_mean_initial"]
             self.state = SWING_FLEXION
             self.target = knee_amplitude(hip_pp, self.values["CA_knee"])
-            self.limit = speed_limit(hip_w_mean, self.values["CM_lim"])
+            self.limit = speed_limit(hip_w_mean, self.values["CM_lim"], self.values["pwm_max"])
             self._still_since = None
         elif self.state == SWING_FLEXION:
             if decel and w > 0.0 and phi >= self.threshold:

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from controllers.prosthesis.knee_target import PWM_MAX, knee_amplitude
+from controllers.prosthesis.knee_target import CA_KNEE, PWM_MAX, STILL_TIMEOUT, STILL_W, knee_amplitude
 from controllers.prosthesis.knee_template import KneeTemplate
 from controllers.prosthesis.phase_estimator import PhaseEstimator, PortraitScale
 from kneecosim.component import Controller, Parameter, Port
@@ -36,12 +36,12 @@ class TrajectoryKneeTarget(Controller):
         Port("knee_target", "rad", "knee target angle, + flexion"),
         Port("knee_target_w", "rad/s", "time derivative of the target along the template (feedforward)"),
         Port("phase", "1", "estimated gait phase, 0 = heel strike"),
-        Port("speed_limit", "1", "actuator PWM magnitude limit"),
+        Port("speed_limit", "1", "actuator PWM magnitude limit: pwm_max, constant"),
         Port("locked", "1", "1 once the phase portrait is scaled by a measured stride"),
         Port("stride_s", "s", "duration of the last complete stride"),
     )
     parameters = {  # noqa: RUF012
-        "CA_knee": Parameter("1", 1.8, 0.0, 5.0, "swing peak per thigh peak-to-peak", f"{SEED} Eq. 1, section 3.1"),
+        "CA_knee": CA_KNEE,
         "gain_min": Parameter(
             "1", 0.5, 0.0, 1.0, "smallest swing gain (swing excursion / template's)", "assumption: safety clip"
         ),
@@ -70,12 +70,8 @@ class TrajectoryKneeTarget(Controller):
             "rad/s", 1.396, 0.1, 20.0, "peak backward thigh rate (magnitude) before the first stride", WINTER
         ),
         "stride_s_initial": Parameter("s", 1.1396, 0.2, 3.0, "stride time before the first stride", WINTER),
-        "timeout": Parameter(
-            "s", 0.5, 0.0, 10.0, "still time before the knee straightens", "as the FSM (state_machine.py)"
-        ),
-        "still_w": Parameter(
-            "rad/s", 0.1, 0.0, 10.0, "|hip.w| below which the thigh counts as still", "as the FSM (state_machine.py)"
-        ),
+        "timeout": STILL_TIMEOUT,
+        "still_w": STILL_W,
         "resume_s": Parameter(
             "s", 0.2, 1e-3, 5.0, "ramp from straight back to the template once the thigh moves", "assumption"
         ),
@@ -95,7 +91,7 @@ class TrajectoryKneeTarget(Controller):
             "thigh still this long: the stride clock stops",
             "assumption: walking's |hip.w| < 0.1 rad/s dips last 14 ms (Winter), at most 81 ms (Fukuchi)",
         ),
-        "pwm_limit": Parameter("1", PWM_MAX, 0.0, PWM_MAX, "PWM magnitude limit passed on", f"{SEED} section 2.2.1"),
+        "pwm_max": PWM_MAX,
     }
 
     def reset(self) -> None:
@@ -139,7 +135,7 @@ class TrajectoryKneeTarget(Controller):
         ramp = self._engagement(t, w, dt)
         knee = self.template.value(target_phase, self.gain)
         knee_w = self.engaged * self.template.slope(target_phase, self.gain) * est.rate + ramp * knee
-        return np.array([self.engaged * knee, knee_w, phase, self.values["pwm_limit"], float(est.locked), est.stride_s])
+        return np.array([self.engaged * knee, knee_w, phase, self.values["pwm_max"], float(est.locked), est.stride_s])
 
     def _engagement(self, t: float, w: float, dt: float) -> float:
         """Update `engaged` (the FSM's timeout, then a ramp back); return its rate in 1/s."""

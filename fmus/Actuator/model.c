@@ -109,7 +109,7 @@ static Drive drive_at(const ModelData *d, double i, Knee k) {
 
     /* Motor (eq. 3): L di/dt = v - R i - k_e w_m with k_e = k_t in SI. */
     double e = REAL(d, k_t) * o.w_m;
-    o.v_cmd = REAL(d, pwm) / 255.0 * REAL(d, V_supply);
+    o.v_cmd = REAL(d, pwm) / REAL(d, pwm_full_scale) * REAL(d, V_supply);
     o.v = amplifier(d, i, e, o.v_cmd, &o.limited);
     o.di = (o.v - REAL(d, R) * i - e) / REAL(d, L);
 
@@ -190,6 +190,10 @@ fmi2Status model_initialize(ModelInstance *m, int reset_states) {
     REAL(d, tau_electrical) = REAL(d, L) / REAL(d, R);
     REAL(d, eta_total) = REAL(d, eta_gear) * REAL(d, eta_screw);
     REAL(d, w_noload) = no_load_speed(d);
+    /* Reported at the nominal knee angle; the same arithmetic as the output ratio and as
+     * plants/knee_drive_linear.py's pwm_per_knee_speed, so the numbers agree to the last bit. */
+    REAL(d, ratio_nominal) = screw_factor(d) * lever_at(d, REAL(d, phi_nominal)).r;
+    REAL(d, pwm_per_knee_speed) = REAL(d, k_t) * REAL(d, ratio_nominal) / (REAL(d, V_supply) / REAL(d, pwm_full_scale));
     if (reset_states) {
         d->x[0] = REAL(d, i_start);
         d->p.limited = 0;

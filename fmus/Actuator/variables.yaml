@@ -24,12 +24,16 @@ model:
 variables:
   # ---- amplifier
   - {name: V_supply, vr: 1, type: Real, causality: parameter, variability: fixed, unit: V, start: 36.0,
-     min: 6.0, max: 50.0, description: "Supply voltage of the amplifier; pwm = +-255 applies +-V_supply",
+     min: 6.0, max: 50.0, description: "Supply voltage of the amplifier; pwm = +-pwm_full_scale applies +-V_supply",
      source: "assumption: seed 001 gives no supply voltage; 36 V = nominal voltage of the motor winding (datasheet [1]), inside the DEC Module 50/5 supply range 6-50 VDC (maxon 380200 operating instructions, April 2015)"}
   - {name: I_max, vr: 2, type: Real, causality: parameter, variability: fixed, unit: A, start: 10.0,
      min: 0.1, max: 10.0,
      description: "Current limit of the amplifier (the amplifier lowers the terminal voltage so |i| stays at or below it)",
      source: "maxon 380200 DEC Module 50/5 operating instructions (April 2015): max. output current limit adjustable up to 10 A; default = that peak setting (the continuous rating of the module is 5 A, see README)"}
+  - {name: pwm_full_scale, vr: 26, type: Real, causality: parameter, variability: fixed, unit: "1", start: 255.0,
+     min: 1.0, max: 255.0,
+     description: "PWM command that applies the full supply, v_cmd = pwm / pwm_full_scale * V_supply (a larger |pwm| is clamped at V_supply); at most the range of the pwm input",
+     source: "seed 001 section 2.2.1: 'In this system, the maximum PWM value is 255'"}
   # ---- motor (datasheet values, terminal = phase-to-phase)
   - {name: R, vr: 3, type: Real, causality: parameter, variability: fixed, unit: Ohm, start: 0.21,
      min: 1.0e-3, max: 100.0, description: "Terminal resistance, phase to phase",
@@ -107,18 +111,23 @@ variables:
      min: 0.0, max: 1.0,
      description: "Averaging horizon before the first doStep (afterwards the last communication step size is used)",
      source: "kneecosim default communication step (1 ms)"}
+  - {name: phi_nominal, vr: 27, type: Real, causality: parameter, variability: fixed, unit: rad,
+     start: 0.5235987755982988, min: 0.0, max: 1.5707963267948966,
+     description: "Knee angle (30 deg) at which ratio_nominal and pwm_per_knee_speed are reported; changes no dynamics",
+     source: "assumption: mid-range of the 0-90 deg prosthetic knee (seed 001 section 2.2.3), the operating point `kneecosim analyze` linearizes at when the Leg starts from a gait reference"}
   - {name: i_start, vr: 22, type: Real, causality: parameter, variability: fixed, unit: A, start: 0.0,
      min: -100.0, max: 100.0, description: "Motor current at initialization", source: "user choice"}
 
   # ---- inputs: PWM command (zero-order hold); knee kinematics from Leg, extrapolated to second order
   #      within the step (phi + w s + a s^2/2, w + a s)
-  - {name: pwm, vr: 40, type: Real, causality: input, variability: continuous, unit: "1", start: 0.0,
-     min: -255.0, max: 255.0, description: "Signed PWM command; terminal voltage pwm/255 * V_supply before the current limit"}
-  - {name: knee.phi, vr: 41, type: Real, causality: input, variability: continuous, unit: rad, start: 0.0,
+  - {name: pwm, vr: 40, type: Real, causality: input, variability: continuous, unit: "1", start: 0.0, required: true,
+     min: -255.0, max: 255.0,
+     description: "Signed PWM command; terminal voltage pwm / pwm_full_scale * V_supply before the current limit (the range is the driver's, seed 001 section 2.2.1)"}
+  - {name: knee.phi, vr: 41, type: Real, causality: input, variability: continuous, unit: rad, start: 0.0, required: true,
      description: "Knee angle from Leg, + flexion"}
-  - {name: knee.w, vr: 42, type: Real, causality: input, variability: continuous, unit: rad/s, start: 0.0,
+  - {name: knee.w, vr: 42, type: Real, causality: input, variability: continuous, unit: rad/s, start: 0.0, required: true,
      description: "Knee angular velocity from Leg (derivative of knee.phi)"}
-  - {name: knee.a, vr: 43, type: Real, causality: input, variability: continuous, unit: rad/s2, start: 0.0,
+  - {name: knee.a, vr: 43, type: Real, causality: input, variability: continuous, unit: rad/s2, start: 0.0, required: true,
      description: "Knee angular acceleration from Leg (derivative of knee.w): extrapolates the knee within the step and sets the mesh torque that decides the efficiency direction"}
 
   # ---- outputs
@@ -199,3 +208,7 @@ variables:
      description: "Motor no-load speed at V_supply with the friction above (speed where k_t i = friction)"}
   - {name: eta_total, vr: 93, type: Real, causality: calculatedParameter, variability: fixed, unit: "1",
      description: "eta_gear * eta_screw"}
+  - {name: ratio_nominal, vr: 94, type: Real, causality: calculatedParameter, variability: fixed, unit: "1",
+     description: "Total ratio N(phi_nominal), rad/rad: the output ratio with the knee at phi_nominal"}
+  - {name: pwm_per_knee_speed, vr: 95, type: Real, causality: calculatedParameter, variability: fixed, unit: s/rad,
+     description: "PWM per rad/s of knee speed whose terminal voltage equals the back-EMF at phi_nominal, k_t N(phi_nominal) / (V_supply / pwm_full_scale) (k_e = k_t): the velocity feed-forward gain of a knee position controller (KneePidFeedforward's Kv)"}

@@ -177,17 +177,17 @@ variables:
      source: "user choice"}
 
   # ---- inputs
-  - {name: barrel.phi, vr: 100, type: Real, causality: input, variability: continuous, unit: rad, start: 0.0,
+  - {name: barrel.phi, vr: 100, type: Real, causality: input, variability: continuous, unit: rad, start: 0.0, required: true,
      description: "Rotor-barrel angle (worm wheel), + in the sense that flexes the knee through a stuck clutch"}
-  - {name: barrel.w, vr: 101, type: Real, causality: input, variability: continuous, unit: rad/s, start: 0.0,
+  - {name: barrel.w, vr: 101, type: Real, causality: input, variability: continuous, unit: rad/s, start: 0.0, required: true,
      description: "Rotor-barrel angular velocity (derivative of barrel.phi); barrel.phi is extrapolated with it inside a step"}
-  - {name: knee.phi, vr: 102, type: Real, causality: input, variability: continuous, unit: rad, start: 0.0,
+  - {name: knee.phi, vr: 102, type: Real, causality: input, variability: continuous, unit: rad, start: 0.0, required: true,
      description: "Knee angle of the shank (Leg.knee.phi), + flexion"}
-  - {name: knee.w, vr: 103, type: Real, causality: input, variability: continuous, unit: rad/s, start: 0.0,
+  - {name: knee.w, vr: 103, type: Real, causality: input, variability: continuous, unit: rad/s, start: 0.0, required: true,
      description: "Knee angular velocity (Leg.knee.w); knee.phi is extrapolated with it inside a step"}
   - {name: knee.a, vr: 106, type: Real, causality: input, variability: continuous, unit: rad/s2, start: 0.0,
      description: "Knee angular acceleration (Leg.knee.a), optional: with it knee.phi and knee.w are extrapolated to second order inside a step; 0 = first order"}
-  - {name: i_cmd, vr: 104, type: Real, causality: input, variability: continuous, unit: A, start: 0.0,
+  - {name: i_cmd, vr: 104, type: Real, causality: input, variability: continuous, unit: A, start: 0.0, required: true,
      min: -20.0, max: 20.0, description: "Current command to the flat motor (+ closes the plate); clipped to +-motor.i_max"}
   - {name: power_ok, vr: 105, type: Boolean, causality: input, variability: discrete, start: true,
      description: "Controller and power alive; false: the current decays with L/R and the return spring opens the clutch"}

@@ -84,7 +84,7 @@ variables:
      source: "user choice"}
 
   # ---- inputs (zero-order hold over a communication step)
-  - {name: motor.w_cmd, vr: 30, type: Real, causality: input, variability: continuous, unit: rad/s, start: 0.0,
+  - {name: motor.w_cmd, vr: 30, type: Real, causality: input, variability: continuous, unit: rad/s, start: 0.0, required: true,
      description: "Speed command to the servo drive (clipped to +-motor.w_max)"}
   - {name: barrel.tau_load, vr: 31, type: Real, causality: input, variability: continuous, unit: N.m, start: 0.0,
      description: "Torque the clutch exerts on the barrel (Clutch.fmu's reaction output), + turns the barrel +"}

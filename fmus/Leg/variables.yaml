@@ -104,19 +104,19 @@ variables:
 
   # ---- inputs (held over a communication step; angle, velocity, acceleration and jerk are extrapolated
   #      inside it to third order, so the substeps see kinematics consistent with their derivatives)
-  - {name: thigh.phi, vr: 40, type: Real, causality: input, variability: continuous, unit: rad, start: 0.0,
+  - {name: thigh.phi, vr: 40, type: Real, causality: input, variability: continuous, unit: rad, start: 0.0, required: true,
      description: "Thigh angle from vertical, + forward"}
-  - {name: thigh.w, vr: 41, type: Real, causality: input, variability: continuous, unit: rad/s, start: 0.0,
+  - {name: thigh.w, vr: 41, type: Real, causality: input, variability: continuous, unit: rad/s, start: 0.0, required: true,
      description: "Thigh angular velocity (derivative of thigh.phi)"}
-  - {name: thigh.a, vr: 42, type: Real, causality: input, variability: continuous, unit: rad/s2, start: 0.0,
+  - {name: thigh.a, vr: 42, type: Real, causality: input, variability: continuous, unit: rad/s2, start: 0.0, required: true,
      description: "Thigh angular acceleration (derivative of thigh.w)"}
   - {name: thigh.j, vr: 50, type: Real, causality: input, variability: continuous, unit: rad/s3, start: 0.0,
      description: "Thigh angular jerk (derivative of thigh.a); 0 if unknown (second-order extrapolation)"}
-  - {name: ref.phi, vr: 43, type: Real, causality: input, variability: continuous, unit: rad, start: 0.0,
+  - {name: ref.phi, vr: 43, type: Real, causality: input, variability: continuous, unit: rad, start: 0.0, required: true,
      description: "Recorded (reference) knee angle, + flexion"}
-  - {name: ref.w, vr: 44, type: Real, causality: input, variability: continuous, unit: rad/s, start: 0.0,
+  - {name: ref.w, vr: 44, type: Real, causality: input, variability: continuous, unit: rad/s, start: 0.0, required: true,
      description: "Reference knee angular velocity (derivative of ref.phi)"}
-  - {name: ref.a, vr: 45, type: Real, causality: input, variability: continuous, unit: rad/s2, start: 0.0,
+  - {name: ref.a, vr: 45, type: Real, causality: input, variability: continuous, unit: rad/s2, start: 0.0, required: true,
      description: "Reference knee angular acceleration (derivative of ref.w)"}
   - {name: ref.j, vr: 51, type: Real, causality: input, variability: continuous, unit: rad/s3, start: 0.0,
      description: "Reference knee angular jerk (derivative of ref.a); 0 if unknown (second-order extrapolation)"}

@@ -126,17 +126,17 @@ variables:
      source: "assumption: (20 nV/sqrt(Hz))^2: 8-10 nV/sqrt(Hz) of an INA128-class amplifier at G = 1000 plus 2.4 nV/sqrt(Hz) Johnson noise of a 350 Ohm bridge, doubled for lead pickup"}
 
   # ---------------------------------------------------------------- inputs: true quantities (Leg port names)
-  - {name: knee.phi, vr: 100, type: Real, causality: input, variability: continuous, unit: rad, start: 0.0,
+  - {name: knee.phi, vr: 100, type: Real, causality: input, variability: continuous, unit: rad, start: 0.0, required: true,
      description: "True knee angle, + = flexion (read by the encoder and the string pot)"}
-  - {name: knee.w, vr: 101, type: Real, causality: input, variability: continuous, unit: rad/s, start: 0.0,
+  - {name: knee.w, vr: 101, type: Real, causality: input, variability: continuous, unit: rad/s, start: 0.0, required: true,
      description: "True knee angular velocity (extrapolates knee.phi to sample instants inside a step)"}
   - {name: knee.a, vr: 102, type: Real, causality: input, variability: continuous, unit: rad/s2, start: 0.0,
      description: "True knee angular acceleration (extrapolates knee.phi inside a step)"}
-  - {name: thigh.phi, vr: 103, type: Real, causality: input, variability: continuous, unit: rad, start: 0.0,
+  - {name: thigh.phi, vr: 103, type: Real, causality: input, variability: continuous, unit: rad, start: 0.0, required: true,
      description: "True thigh angle from vertical, + = thigh swung forward"}
-  - {name: thigh.w, vr: 104, type: Real, causality: input, variability: continuous, unit: rad/s, start: 0.0,
+  - {name: thigh.w, vr: 104, type: Real, causality: input, variability: continuous, unit: rad/s, start: 0.0, required: true,
      description: "True thigh angular velocity"}
-  - {name: thigh.a, vr: 105, type: Real, causality: input, variability: continuous, unit: rad/s2, start: 0.0,
+  - {name: thigh.a, vr: 105, type: Real, causality: input, variability: continuous, unit: rad/s2, start: 0.0, required: true,
      description: "True thigh angular acceleration (hip fixed)"}
   - {name: crank.tau, vr: 106, type: Real, causality: input, variability: continuous, unit: N.m, start: 0.0,
      description: "True torque in the crank arm, + = flexion direction on the shank"}

@@ -3,6 +3,11 @@
 Each FMU's variables live in exactly one file, ``fmus/<Model>/variables.yaml``; this tool turns it
 into both the FMI 2.0 model description and the value-reference header compiled into the binary,
 so the two can never disagree. Run by the CMake build: ``fmugen.py SPEC OUTDIR``.
+
+An input marked ``required: true`` has no sensible default: FMI 2.0 gives every input a start value, so
+the mark goes into the variable's tool annotation ``<Annotations><Tool name="kneecosim"><Input
+required="true"/></Tool></Annotations>``, which any FMU can carry; a scenario must connect or set such an
+input, while every other input keeps its start value when left out.
 """
 
 from __future__ import annotations
@@ -54,6 +59,8 @@ _LOG_CATEGORIES = [
     ("logCalls", "Every FMI function call"),
 ]
 H_MAX_VR = 0
+#: Tool annotation of an input that a scenario must connect or set (no sensible default).
+REQUIRED_TOOL = "kneecosim"
 
 
 class SpecError(ValueError):
@@ -91,6 +98,7 @@ class Variable:
     max: float | None = None
     declared_type: str | None = None
     depends_on: list[str] = field(default_factory=list)
+    required: bool = False  # an input with no sensible default: it must be connected or set
 
     @property
     def c_name(self) -> str:
@@ -156,6 +164,7 @@ def load_spec(path: Path) -> Spec:
             max=entry.get("max"),
             declared_type=entry.get("declared_type"),
             depends_on=list(entry.get("depends_on", []) or []),
+            required=entry.get("required", False),
         )
         where = f"{path}: variable '{var.name}'"
         try:  # YAML 1.1 reads 1.0e5 as a string; numbers are numbers here
@@ -165,6 +174,10 @@ def load_spec(path: Path) -> Spec:
                     setattr(var, attr, float(value))
         except ValueError as exc:
             raise SpecError(f"{where}: {exc}") from None
+        if not isinstance(var.required, bool):
+            raise SpecError(f"{where}: required must be true or false, not {var.required!r}")
+        if var.required and var.causality != "input":
+            raise SpecError(f"{where}: required applies to inputs only, not to a {var.causality}")
         if var.type not in _TYPES:
             raise SpecError(f"{where}: type '{var.type}' not in {sorted(_TYPES)}")
         if var.causality not in _CAUSALITIES:
@@ -292,6 +305,8 @@ def model_description_xml(spec: Spec) -> str:
         out.append(f"    <!-- index {k} -->")
         out.append(f"    <ScalarVariable {' '.join(attrs)}>")
         out.append(f"      <{var.type} {' '.join(type_attrs)}/>".replace(" />", "/>"))
+        if var.required:
+            out.append(f'      <Annotations><Tool name="{REQUIRED_TOOL}"><Input required="true"/></Tool></Annotations>')
         out.append("    </ScalarVariable>")
     out.append("  </ModelVariables>")
     index = {v.name: k for k, v in enumerate(spec.variables, start=1)}

@@ -1,6 +1,6 @@
 # Seed 001's scheme on every shipped Fukuchi trial: four subjects, four treadmill speeds each (0.39-1.69 m/s).
 # Table 3-style RMSE per phase against speed, with the fraction of time the PWM command sits at its limit
-# (the speed limit M_lim, or the driver's 255) - seed 001 section 4.2's explanation for the growth of the
+# (the speed limit M_lim, or the driver's full scale) - seed 001 section 4.2's explanation for the growth of the
 # swing-extension error with speed. WBDS01 is the subject the FSM threshold ratio was chosen on; the
 # other three are held out.
 # Run: kneecosim sweep scenarios/sweeps/prosthesis_speeds.yaml [--workers N]
@@ -17,4 +17,4 @@ columns:
 x: speed_m_s
 metrics: [knee_deg_overall, knee_deg_overall_compensated, knee_deg_stance, knee_deg_swing_flexion,
           knee_deg_swing_extension, knee_deg_swing_extension_compensated, pwm_at_limit,
-          pwm_at_limit_swing_extension, pwm_at_255]
+          pwm_at_limit_swing_extension, pwm_at_full_scale]

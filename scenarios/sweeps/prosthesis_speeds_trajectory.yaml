@@ -16,4 +16,4 @@ columns:
 x: speed_m_s
 metrics: [knee_deg_overall, knee_deg_overall_compensated, knee_deg_stance, knee_deg_swing_flexion,
           knee_deg_swing_extension, knee_deg_swing_extension_compensated, pwm_at_limit,
-          pwm_at_limit_swing_extension, pwm_at_255]
+          pwm_at_limit_swing_extension, pwm_at_full_scale]

@@ -1,17 +1,28 @@
-"""Seed 001's FSM on synthetic hips with closed-form events, and on every shipped WBDS trial."""
+"""Seed 001's FSM on synthetic hips with closed-form events, and on every shipped WBDS trial. Its PWM full scale is
+the Actuator's (conftest.py), as a scenario gives it; CA_knee is the one declared in knee_target.py."""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 import pytest
 
+from controllers.prosthesis.knee_target import CA_KNEE
 from controllers.prosthesis.state_machine import STANCE, SWING_EXTENSION, SWING_FLEXION, ProsthesisStateMachine
 from kneecosim.gait import GaitReference, load_shipped_trial, shipped_trials
 
 TICK = 0.01  # 100 Hz, seed 001 section 2.2.2
 A, PERIOD, OFFSET = 0.3, 1.2, 0.1
+CA = float(CA_KNEE.default or math.nan)  # Eq. 1's gain, the FSM's default
+Fsm = Callable[..., ProsthesisStateMachine]
+
+
+@pytest.fixture
+def fsm(pwm_full_scale: float) -> Fsm:
+    """ProsthesisStateMachine("fsm", **values) with the Actuator's PWM full scale."""
+    return lambda **values: ProsthesisStateMachine("fsm", pwm_max=pwm_full_scale, **values)
 
 
 def run(fsm: ProsthesisStateMachine, t: np.ndarray, phi: np.ndarray, w: np.ndarray) -> np.ndarray:
@@ -29,9 +40,9 @@ def sine(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return OFFSET + A * np.sin(k * t), A * k * np.cos(k * t)
 
 
-def test_phase_sequence_and_event_times_on_a_sinusoid() -> None:
+def test_phase_sequence_and_event_times_on_a_sinusoid(fsm: Fsm) -> None:
     t = np.arange(0.0, 6 * PERIOD, TICK)
-    out = run(ProsthesisStateMachine("fsm", threshold_ratio=0.5), t, *sine(t))
+    out = run(fsm(threshold_ratio=0.5), t, *sine(t))
     states = out[:, 0]
     assert state_changes(states) == "0" + "120" * 5 + "1"  # the run ends in the sixth swing flexion
     onsets = t[1:][(states[1:] == SWING_FLEXION) & (states[:-1] == STANCE)]
@@ -42,12 +53,12 @@ def test_phase_sequence_and_event_times_on_a_sinusoid() -> None:
     np.testing.assert_allclose(ext[2:], PERIOD * np.arange(3, 6), atol=2 * TICK)
     assert out[-1, 1] == pytest.approx(OFFSET, abs=1e-3)
     flex = out[t > 2 * PERIOD][out[t > 2 * PERIOD][:, 0] == SWING_FLEXION]
-    np.testing.assert_allclose(flex[:, 2], 1.8 * 2 * A, rtol=1e-3)  # Eq. 1
+    np.testing.assert_allclose(flex[:, 2], CA * 2 * A, rtol=1e-3)  # Eq. 1
     np.testing.assert_allclose(flex[:, 3], 175.8 * 4 * A / PERIOD, rtol=0.03)  # Eq. 3, ω̄ = 4A/T
     assert np.all(out[states != SWING_FLEXION][:, 2] == 0.0)  # Eq. 6: straight outside swing flexion
 
 
-def test_threshold_adapts_after_a_speed_change() -> None:
+def test_threshold_adapts_after_a_speed_change(fsm: Fsm) -> None:
     low, a1, t1, a2, t2 = -0.1, 0.3, 1.2, 0.2, 1.0
     t_switch = 3.75 * t1  # a hip minimum: angle low and velocity 0 on both sides
     t = np.arange(0.0, t_switch + 4 * t2, TICK)
@@ -55,22 +66,22 @@ def test_threshold_adapts_after_a_speed_change() -> None:
     arg = k2 * (t - t_switch) - math.pi / 2
     phi = np.where(before, low + a1 * (1 + np.sin(k1 * t)), low + a2 * (1 + np.sin(arg)))
     w = np.where(before, a1 * k1 * np.cos(k1 * t), a2 * k2 * np.cos(arg))
-    out = run(ProsthesisStateMachine("fsm", threshold_ratio=0.5), t, phi, w)
+    out = run(fsm(threshold_ratio=0.5), t, phi, w)
     assert out[t < t_switch][-1, 1] == pytest.approx(low + a1, abs=1e-3)  # hip_min + pp/2
     assert out[-1, 1] == pytest.approx(low + a2, abs=1e-3)
     assert state_changes(out[:, 0]).endswith("120" * 6 + "1")
     late = out[(t > t_switch + 1.5 * t2) & (out[:, 0] == SWING_FLEXION)]
-    np.testing.assert_allclose(late[:, 2], 1.8 * 2 * a2, rtol=1e-3)
+    np.testing.assert_allclose(late[:, 2], CA * 2 * a2, rtol=1e-3)
     np.testing.assert_allclose(late[:, 3], 175.8 * 4 * a2 / t2, rtol=0.03)
 
 
-def test_timeout_straightens_the_knee_when_the_thigh_stops_in_swing_flexion() -> None:
+def test_timeout_straightens_the_knee_when_the_thigh_stops_in_swing_flexion(fsm: Fsm) -> None:
     t = np.arange(0.0, 6.0, TICK)
     phi, w = sine(t)
     t_hold = 2.5 * PERIOD + 0.1  # 0.1 s into the third swing flexion
     held = t >= t_hold
     phi[held], w[held] = phi[~held][-1], 0.0
-    out = run(ProsthesisStateMachine("fsm", timeout=0.5, threshold_ratio=0.5), t, phi, w)
+    out = run(fsm(timeout=0.5, threshold_ratio=0.5), t, phi, w)
     assert out[~held][-1, 0] == SWING_FLEXION and out[~held][-1, 2] > 0.5
     straight = t[(out[:, 0] == STANCE) & held][0]
     assert straight == pytest.approx(t_hold + 0.5, abs=TICK + 1e-9)
@@ -79,14 +90,14 @@ def test_timeout_straightens_the_knee_when_the_thigh_stops_in_swing_flexion() ->
 
 
 @pytest.mark.parametrize(("subject", "trial"), shipped_trials())
-def test_phase_sequence_and_timing_on_every_shipped_trial(subject: str, trial: str) -> None:
+def test_phase_sequence_and_timing_on_every_shipped_trial(subject: str, trial: str, fsm: Fsm) -> None:
     """Driven by the recorded thigh (what the socket IMU senses): every stride runs stance -> swing
     flexion -> swing extension -> stance, flexion is commanded in terminal stance (after mid-stance,
     before toe-off: heel-off, seed 001 section 2.1.1), extension after toe-off, stance before heel strike."""
     ref = GaitReference(load_shipped_trial(subject, trial))
     t = np.arange(0.0, 8 * ref.stride_s, TICK)
     sample = ref.sample(t)
-    out = run(ProsthesisStateMachine("fsm"), t, sample["thigh_phi"], sample["thigh_w"])
+    out = run(fsm(), t, sample["thigh_phi"], sample["thigh_w"])
     states, phase = out[:, 0], sample["phase"]
     changes = state_changes(states)
     assert changes[0] == "0"
@@ -104,7 +115,7 @@ def test_phase_sequence_and_timing_on_every_shipped_trial(subject: str, trial: s
     assert np.all((stance > 0.8) & (stance < 0.95)), stance
 
 
-def test_a_terminal_swing_dip_is_not_a_stride() -> None:
+def test_a_terminal_swing_dip_is_not_a_stride(fsm: Fsm) -> None:
     """Fast walking's thigh dips a few degrees before its final maximum (Fukuchi T07): with the relative
     hysteresis the dip does not split the stride, so Hip_pp and the knee target stay whole."""
     t = np.arange(0.0, 8 * PERIOD, TICK)
@@ -113,9 +124,9 @@ def test_a_terminal_swing_dip_is_not_a_stride() -> None:
     dip = 0.15 * np.exp(-((((t % PERIOD) - 0.9 * PERIOD) / (0.03 * PERIOD)) ** 2))
     phi = OFFSET + A * np.cos(k * t) - dip
     w = np.gradient(phi, t)
-    out = run(ProsthesisStateMachine("fsm", threshold_ratio=0.5), t, phi, w)
+    out = run(fsm(threshold_ratio=0.5), t, phi, w)
     flex = out[(t > 3 * PERIOD) & (out[:, 0] == SWING_FLEXION)]
-    np.testing.assert_allclose(flex[:, 2], 1.8 * 2 * A, rtol=0.02)
-    single = run(ProsthesisStateMachine("fsm", threshold_ratio=0.5, hysteresis_ratio=0.0), t, phi, w)
+    np.testing.assert_allclose(flex[:, 2], CA * 2 * A, rtol=0.02)
+    single = run(fsm(threshold_ratio=0.5, hysteresis_ratio=0.0), t, phi, w)
     split = single[(t > 3 * PERIOD) & (single[:, 0] == SWING_FLEXION)]
-    assert split[:, 2].min() < 0.5 * 1.8 * 2 * A  # a fixed 2° hysteresis takes the dip for a stride
+    assert split[:, 2].min() < 0.5 * CA * 2 * A  # a fixed 2° hysteresis takes the dip for a stride

@@ -1,13 +1,16 @@
 """Trajectory knee target: Eq. 1 on the template's swing, the timeout, the phase lead, and on every shipped
-Fukuchi trial against the recorded knee and against seed 001's step target (pure signals, no actuator)."""
+Fukuchi trial against the recorded knee and against seed 001's step target (pure signals, no actuator; the PWM
+full scale passed on is the Actuator's, conftest.py)."""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 import pytest
 
+from controllers.prosthesis.knee_target import CA_KNEE
 from controllers.prosthesis.knee_template import KneeTemplate
 from controllers.prosthesis.state_machine import ProsthesisStateMachine
 from controllers.prosthesis.trajectory_target import TrajectoryKneeTarget
@@ -17,6 +20,14 @@ TICK = 1e-3  # 1 kHz, the controller's intended rate
 FSM_TICK = 0.01  # 100 Hz, seed 001 section 2.2.2
 TARGET, TARGET_W, PHASE, LIMIT, LOCKED, STRIDE = range(6)
 A, C, PERIOD = 0.25, 0.05, 1.1
+CA = float(CA_KNEE.default or math.nan)  # Eq. 1's gain, the target's default
+Traj = Callable[..., TrajectoryKneeTarget]
+
+
+@pytest.fixture
+def traj(pwm_full_scale: float) -> Traj:
+    """TrajectoryKneeTarget("traj", **values) with the Actuator's PWM full scale."""
+    return lambda **values: TrajectoryKneeTarget("traj", pwm_max=pwm_full_scale, **values)
 
 
 def run(ctrl: TrajectoryKneeTarget, t: np.ndarray, phi: np.ndarray, w: np.ndarray) -> np.ndarray:
@@ -31,7 +42,7 @@ def cosine(t: np.ndarray, a: float = A, period: float = PERIOD) -> tuple[np.ndar
 def test_every_parameter_is_documented() -> None:
     for key, spec in TrajectoryKneeTarget.parameters.items():
         assert spec.unit and spec.description and spec.source, key
-        assert spec.min <= spec.default <= spec.max, key
+        assert spec.default is None or spec.min <= spec.default <= spec.max, key  # None: required
     assert [p.name for p in TrajectoryKneeTarget.inputs] == ["hip.phi", "hip.w"]
     assert [p.unit for p in TrajectoryKneeTarget.outputs] == ["rad", "rad/s", "1", "1", "1", "s"]
 
@@ -54,32 +65,34 @@ def test_template_swing_gain_sets_the_peak_and_keeps_stance_and_continuity() -> 
         assert tpl.slope(p, gain) == pytest.approx(slope, rel=2e-3, abs=2e-3)
 
 
-@pytest.mark.parametrize(("amplitude", "peak"), [(0.25, 1.8 * 0.5), (0.4, None)])
-def test_swing_peak_follows_eq1_within_the_gain_clip(amplitude: float, peak: float | None) -> None:
+@pytest.mark.parametrize(("amplitude", "peak"), [(0.25, CA * 0.5), (0.4, None)])
+def test_swing_peak_follows_eq1_within_the_gain_clip(
+    amplitude: float, peak: float | None, traj: Traj, pwm_full_scale: float
+) -> None:
     """Thigh peak-to-peak 0.5 rad: A_knee = 1.8 × 0.5 = 0.9 rad. 0.8 rad would ask for 1.44 rad, more
     than the template's 1.132 rad, and gain_max = 1 keeps the template's peak."""
     t = np.arange(0.0, 5 * PERIOD, TICK)
-    out = run(TrajectoryKneeTarget("traj"), t, *cosine(t, a=amplitude))
+    out = run(traj(), t, *cosine(t, a=amplitude))
     late = out[t >= 3 * PERIOD]
     expected = peak if peak is not None else KneeTemplate.from_winter().peak
     assert late[:, TARGET].max() == pytest.approx(expected, abs=2e-3)
-    assert np.all(late[:, LIMIT] == 255.0) and np.all(late[:, LOCKED] == 1.0)
+    assert np.all(late[:, LIMIT] == pwm_full_scale) and np.all(late[:, LOCKED] == 1.0)
     assert late[-1, STRIDE] == pytest.approx(PERIOD, abs=1e-6)
 
 
-def test_a_new_gain_never_makes_the_target_jump() -> None:
+def test_a_new_gain_never_makes_the_target_jump(traj: Traj) -> None:
     t = np.arange(0.0, 8 * PERIOD, TICK)
     phi, w = cosine(t)
     small = t >= 4 * PERIOD  # from a thigh maximum on, ±0.2 rad: A_knee = 1.8 × 0.4 rad
     phi2, w2 = cosine(t, a=0.2)
     phi[small], w[small] = phi2[small], w2[small]
-    out = run(TrajectoryKneeTarget("traj"), t, phi, w)
+    out = run(traj(), t, phi, w)
     steps = np.abs(np.diff(out[t >= PERIOD, TARGET]))
     assert steps.max() < 0.015  # rad per 1 ms tick: the template's own rate, no step
-    assert out[t >= 6 * PERIOD, TARGET].max() == pytest.approx(1.8 * 0.4, abs=2e-3)
+    assert out[t >= 6 * PERIOD, TARGET].max() == pytest.approx(CA * 0.4, abs=2e-3)
 
 
-def test_stopped_thigh_straightens_the_knee_after_the_timeout_and_resumes_smoothly() -> None:
+def test_stopped_thigh_straightens_the_knee_after_the_timeout_and_resumes_smoothly(traj: Traj) -> None:
     t = np.arange(0.0, 7.0, TICK)
     phi, w = cosine(t)
     t_stop, t_go = 2.7 * PERIOD, 2.7 * PERIOD + 2.0  # stop in swing flexion (phase ~0.7), walk on 2 s later
@@ -87,7 +100,7 @@ def test_stopped_thigh_straightens_the_knee_after_the_timeout_and_resumes_smooth
     phi[still], w[still] = phi[t < t_stop][-1], 0.0
     go = t >= t_go
     phi[go], w[go] = cosine(t[go] - 2.0)
-    ctrl = TrajectoryKneeTarget("traj", timeout=0.5)
+    ctrl = traj(timeout=0.5)
     out = run(ctrl, t, phi, w)
     before = out[t < t_stop][-1]
     assert before[TARGET] > 0.5  # flexed in swing when the thigh stops
@@ -103,14 +116,14 @@ def test_stopped_thigh_straightens_the_knee_after_the_timeout_and_resumes_smooth
     assert np.all(out[go & (t > t_go + 0.2), TARGET] > 0.0)
 
 
-def test_a_thigh_at_rest_from_the_start_keeps_the_knee_straight() -> None:
+def test_a_thigh_at_rest_from_the_start_keeps_the_knee_straight(traj: Traj) -> None:
     t = np.arange(0.0, 3.0, TICK)
-    out = run(TrajectoryKneeTarget("traj"), t, np.full(t.size, 0.02), np.zeros(t.size))
+    out = run(traj(), t, np.full(t.size, 0.02), np.zeros(t.size))
     assert np.all(out[:, TARGET] == 0.0) and np.all(out[:, LOCKED] == 0.0)
     assert np.all(out[:, PHASE] == out[0, PHASE])
 
 
-def test_phase_lead_advances_the_target_in_time() -> None:
+def test_phase_lead_advances_the_target_in_time(traj: Traj) -> None:
     """Anchors half a cycle apart and the portrait scaled for this sine: the phase is linear in time,
     so a lead of L seconds is the same target L seconds earlier."""
     exact = {
@@ -120,8 +133,8 @@ def test_phase_lead_advances_the_target_in_time() -> None:
     }  # fmt: skip
     t = np.arange(0.0, 4 * PERIOD, TICK)
     phi, w = cosine(t)
-    lag = run(TrajectoryKneeTarget("traj", **exact), t, phi, w)
-    lead = run(TrajectoryKneeTarget("traj", phase_lead=0.05, **exact), t, phi, w)
+    lag = run(traj(**exact), t, phi, w)
+    lead = run(traj(phase_lead=0.05, **exact), t, phi, w)
     late = t >= 2 * PERIOD
     shift = round(0.05 / TICK)
     np.testing.assert_allclose(lead[late, TARGET][:-shift], lag[late, TARGET][shift:], atol=1e-6)
@@ -143,17 +156,17 @@ KNEE_RMSE_DEG = {  # trial: (trajectory, step)
 }  # fmt: skip
 
 
-def _trial_rmse(subject: str, trial: str) -> tuple[float, float, float]:
+def _trial_rmse(subject: str, trial: str, pwm_max: float) -> tuple[float, float, float]:
     """(trajectory target RMSE, step target RMSE, feedforward rate consistency RMS) for one trial."""
     ref = GaitReference(load_shipped_trial(subject, trial))
     t = np.arange(0.0, STRIDES * ref.stride_s, TICK)
     s = ref.sample(t)
-    out = run(TrajectoryKneeTarget("traj"), t, s["thigh_phi"], s["thigh_w"])
+    out = run(TrajectoryKneeTarget("traj", pwm_max=pwm_max), t, s["thigh_phi"], s["thigh_w"])
     keep = t >= SKIP * ref.stride_s
     traj = float(np.sqrt(np.mean((out[keep, TARGET] - s["knee_phi"][keep]) ** 2)))
     derivative = np.gradient(out[:, TARGET], t)
     consistency = float(np.sqrt(np.mean((out[keep, TARGET_W] - derivative[keep]) ** 2)))
-    fsm = ProsthesisStateMachine("fsm")
+    fsm = ProsthesisStateMachine("fsm", pwm_max=pwm_max)
     t_fsm = np.arange(0.0, STRIDES * ref.stride_s, FSM_TICK)
     s_fsm = ref.sample(t_fsm)
     fsm_in = zip(t_fsm, s_fsm["thigh_phi"], s_fsm["thigh_w"], strict=True)
@@ -164,8 +177,8 @@ def _trial_rmse(subject: str, trial: str) -> tuple[float, float, float]:
 
 
 @pytest.fixture(scope="module")
-def fukuchi() -> dict[tuple[str, str], tuple[float, float, float]]:
-    return {key: _trial_rmse(*key) for key in shipped_trials()}
+def fukuchi(pwm_full_scale: float) -> dict[tuple[str, str], tuple[float, float, float]]:
+    return {key: _trial_rmse(*key, pwm_full_scale) for key in shipped_trials()}
 
 
 def test_the_table_covers_every_shipped_trial() -> None:

@@ -1,12 +1,13 @@
-"""Shared by the FMU tests: the path of a built FMU, or a skip that says how to build it."""
+"""Shared by the FMU tests: the path of a built FMU, or a skip that says how to build it; start values from a spec."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 import pytest
+import yaml
 
-from orchestrator.paths import fmu_path
+from orchestrator.paths import FMU_SOURCES, fmu_path
 
 
 def built_fmu(name: str) -> Path:
@@ -15,3 +16,11 @@ def built_fmu(name: str) -> Path:
     if not path.is_file():
         pytest.skip(f"{path} is not built: run `kneecosim build` (or `make fmus`) first")
     return path
+
+
+def spec_start(model: str, name: str) -> float:
+    """Start value of a variable in fmus/<model>/variables.yaml, the one place it is written: tests take their
+    expected values (and parametrize) from the spec instead of repeating the number."""
+    spec = yaml.safe_load((FMU_SOURCES / model / "variables.yaml").read_text(encoding="utf-8"))
+    starts = {entry["name"]: entry.get("start") for entry in spec["variables"]}
+    return float(starts[name])

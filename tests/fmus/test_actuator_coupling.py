@@ -11,9 +11,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from fmpy import read_model_description
 
 from orchestrator.paths import fmu_path
-from plants.fmu import FmuHandle
+from plants.fmu import FmuHandle, describe
 
 Value = float | int | bool | str
 
@@ -129,11 +130,12 @@ def test_one_millisecond_step_matches_a_fine_step(fmus: tuple[Path, Path], phi_s
 
 def test_seed_001_swing_flexion_timing(fmus: tuple[Path, Path]) -> None:
     """From a straight knee at PWM 135 the prosthesis reaches 60 deg in 0.40 +- 0.06 s (seed 001 section 2.1:
-    PWM 135 of 255 actuates 0 -> 60 deg in 400 ms); at PWM 255 it needs about 0.25 s."""
+    PWM 135 of the driver's full scale actuates 0 -> 60 deg in 400 ms); at full scale it needs about 0.25 s."""
+    full = float(str(describe(read_model_description(str(fmus[0])))["pwm_full_scale"].start))
     times = {}
-    for pwm in (135.0, 255.0):
+    for pwm in (135.0, full):
         run = coupled_run(fmus, 1e-3, duration=0.6, amplitude=pwm, period=10.0)
         times[pwm] = float(run.t[np.argmax(np.degrees(run.phi) >= 60.0)])
         print(f"\nPWM {pwm:.0f}: 0 -> 60 deg in {times[pwm]:.3f} s, peak knee velocity {run.w.max():.2f} rad/s")
     assert times[135.0] == pytest.approx(0.40, abs=0.06)
-    assert times[255.0] < 0.6 * times[135.0]
+    assert times[full] < 0.6 * times[135.0]

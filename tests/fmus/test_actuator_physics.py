@@ -12,10 +12,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from fmpy import read_model_description
 from fmpy.validation import validate_fmu
-from fmu_support import built_fmu
+from fmu_support import built_fmu, spec_start
 
-from plants.fmu import FmuError, FmuHandle
+from plants.fmu import FmuError, FmuHandle, describe
 
 Value = float | int | bool
 
@@ -32,6 +33,8 @@ DS_J_ROTOR = 33.3e-7  # [16] kg.m2 (33.3 gcm2)
 DEC_I_MAX = 10.0  # maxon DEC Module 50/5 (380200): current limit adjustable up to 10 A
 SEED_RATIO = 22.4  # seed 001 section 2.2.3
 SEED_LEAD = 0.015  # seed 001 section 2.2.3, m
+#: PWM that applies the full supply: the driver's range (seed 001 section 2.2.1), as the spec states it.
+FULL = spec_start("Actuator", "pwm_full_scale")
 
 RPM = 30.0 / math.pi  # rad/s -> rpm
 DYNO_STEP = 1e-5  # s: the knee is re-set to its pose every step, so it strays at most w * 5 us
@@ -152,12 +155,50 @@ def test_defaults_are_the_datasheet_values(actuator_fmu: Path) -> None:
     assert pytest.approx(DS_KT, rel=5e-3) == 1.0 / (DS_SPEED_CONSTANT / RPM)
 
 
+def test_pwm_full_scale_is_the_input_range_and_sets_the_voltage(actuator_fmu: Path) -> None:
+    """The spec states the driver's full scale as a parameter and as the pwm input's range: they agree, and a
+    parameter above the range is refused. A driver set to a lower full scale applies V_supply at that PWM."""
+    pwm_var = describe(read_model_description(str(actuator_fmu)))["pwm"]
+    assert pwm_var.max == FULL and pwm_var.min == -FULL
+    with actuator(actuator_fmu) as h:
+        assert h.get_value("pwm_full_scale") == FULL
+    with FmuHandle(actuator_fmu, "bad") as h, pytest.raises(FmuError, match="pwm_full_scale"):
+        h.set_values({"pwm_full_scale": FULL + 1.0})
+    theta, full, pwm = 0.4, 0.8 * FULL, 4.0
+    with actuator(actuator_fmu, {"pwm_full_scale": full}, theta=theta) as h:
+        V, R = h.get_value("V_supply"), h.get_value("R")
+        out = Dyno(h).run(theta, 0.0, pwm)
+    assert out["current_limited"] == 0.0
+    assert out["v_terminal"] == pytest.approx(pwm / full * V, rel=1e-12)
+    assert out["i_motor"] == pytest.approx(pwm / full * V / R, rel=1e-6)
+
+
+@pytest.mark.parametrize("params", [{}, {"phi_nominal": 1.2, "V_supply": 24.0, "pwm_full_scale": 200.0}])
+def test_pwm_per_knee_speed_cancels_the_back_emf(actuator_fmu: Path, params: dict[str, Value]) -> None:
+    """ratio_nominal is the output ratio at knee.phi = phi_nominal, and pwm_per_knee_speed = k_t N / (V_supply /
+    pwm_full_scale) there: without friction, PWM = pwm_per_knee_speed * w at that angle and knee speed w
+    leaves no current (the terminal voltage equals the back-EMF)."""
+    frictionless = {**params, "tau_coulomb": 0.0, "b_viscous": 0.0}
+    with actuator(actuator_fmu, frictionless) as h:
+        phi = h.get_value("phi_nominal")
+        kv, n_nom = h.get_value("pwm_per_knee_speed"), h.get_value("ratio_nominal")
+        V, kt, full = h.get_value("V_supply"), h.get_value("k_t"), h.get_value("pwm_full_scale")
+        assert n_nom == ratio_at(h, phi)  # the same arithmetic: bit for bit
+        assert kv == kt * n_nom / (V / full)
+        w_knee = 2.0
+        out = Dyno(h).run(phi, w_knee, kv * w_knee, settle=2e-3)
+        stall = (kv * w_knee / full) * V / h.get_value("R")  # the current of that PWM on a blocked knee
+    assert abs(out["i_motor"]) < 1e-3 * stall
+    if not params:  # the default is the operating point of `kneecosim analyze`: 30 deg
+        assert math.degrees(phi) == pytest.approx(30.0, abs=1e-12)
+
+
 # ---------------------------------------------------------------- motor and amplifier
 
 
 @pytest.mark.parametrize("with_friction", [True, False])
 def test_no_load_speed(actuator_fmu: Path, with_friction: bool) -> None:
-    """At PWM 255 the speed where k_t i balances friction is V/k_e (1 %) and the datasheet 16 700 rpm (1 %);
+    """At full-scale PWM the speed where k_t i balances friction is V/k_e (1 %) and the datasheet 16 700 rpm (1 %);
     it solves k_t (V - k_e w)/R = friction(w) to 1e-6, and equals V/k_e to 1e-6 without friction."""
     params: dict[str, Value] = {} if with_friction else {"tau_coulomb": 0.0, "b_viscous": 0.0}
     theta = 0.7
@@ -168,11 +209,11 @@ def test_no_load_speed(actuator_fmu: Path, with_friction: bool) -> None:
         dyno = Dyno(h)
 
         def net_torque(w_knee: float) -> float:
-            out = dyno.run(theta, w_knee, 255.0)
+            out = dyno.run(theta, w_knee, FULL)
             return out["tau_motor"] - out["tau_friction"]
 
         w_knee = secant(net_torque, 0.9 * V / kt / N, V / kt / N)
-        out = dyno.run(theta, w_knee, 255.0)
+        out = dyno.run(theta, w_knee, FULL)
     w_m = out["w_motor"]
     assert w_m == pytest.approx(N * w_knee, rel=1e-12)
     assert out["current_limited"] == 0.0
@@ -195,7 +236,7 @@ def test_no_load_speed(actuator_fmu: Path, with_friction: bool) -> None:
         assert abs(out["i_motor"]) < 1e-6
 
 
-@pytest.mark.parametrize("pwm", [255.0, 8.0, -255.0])
+@pytest.mark.parametrize("pwm", [FULL, 8.0, -FULL])
 def test_stall_current_and_torque(actuator_fmu: Path, pwm: float) -> None:
     """Blocked knee: i = sign * min(|V|/R, I_max), motor torque k_t i, knee torque N k_t i (standstill,
     eta^0 = 1); above the limit the amplifier applies only R I_max instead of V."""
@@ -204,7 +245,7 @@ def test_stall_current_and_torque(actuator_fmu: Path, pwm: float) -> None:
         V, R, kt, I_max = h.get_value("V_supply"), h.get_value("R"), h.get_value("k_t"), h.get_value("I_max")
         N = ratio_at(h, theta)
         out = Dyno(h).run(theta, 0.0, pwm)
-    v_cmd = pwm / 255.0 * V
+    v_cmd = pwm / FULL * V
     i_expected = math.copysign(min(abs(v_cmd) / R, I_max), pwm)
     assert out["i_motor"] == pytest.approx(i_expected, rel=1e-6)
     assert out["tau_motor"] == pytest.approx(kt * i_expected, rel=1e-6)
@@ -212,7 +253,7 @@ def test_stall_current_and_torque(actuator_fmu: Path, pwm: float) -> None:
     limited = abs(v_cmd) / R > I_max
     assert out["current_limited"] == (1.0 if limited else 0.0)
     assert out["v_terminal"] == pytest.approx(R * i_expected if limited else v_cmd, rel=1e-6)
-    if pwm == 255.0:  # the figures quoted in the README
+    if pwm == FULL:  # the figures quoted in the README
         assert kt * I_max == pytest.approx(0.206, rel=1e-12)
         assert pytest.approx(171.4, rel=1e-3) == V / R  # datasheet stall current [8] = 171 A
 
@@ -224,7 +265,7 @@ def test_loaded_speed_lies_on_the_speed_torque_line(actuator_fmu: Path, load: fl
     the datasheet 4.75 rpm/mNm (1 %)."""
     theta, pwm = 0.9, 200.0
     with actuator(actuator_fmu, theta=theta) as h:
-        V = pwm / 255.0 * h.get_value("V_supply")
+        V = pwm / FULL * h.get_value("V_supply")
         kt, R, eta = h.get_value("k_t"), h.get_value("R"), h.get_value("eta_total")
         tc, b, eps = h.get_value("tau_coulomb"), h.get_value("b_viscous"), h.get_value("w_eps")
         N = ratio_at(h, theta)
@@ -247,7 +288,7 @@ def test_loaded_speed_lies_on_the_speed_torque_line(actuator_fmu: Path, load: fl
     assert gradient == pytest.approx(DS_GRADIENT, rel=1e-2)
 
 
-@pytest.mark.parametrize("pwm", [255.0, -255.0])
+@pytest.mark.parametrize("pwm", [FULL, -FULL])
 def test_current_limit_lowers_the_terminal_voltage(actuator_fmu: Path, pwm: float) -> None:
     """Where V/R would drive more than I_max at 40 % of the no-load speed, the amplifier applies e + R I_max
     (below the command) and holds |i| = I_max; the state is never clamped."""
@@ -258,7 +299,7 @@ def test_current_limit_lowers_the_terminal_voltage(actuator_fmu: Path, pwm: floa
         w_knee = math.copysign(0.4 * V / kt / N, pwm)
         out = Dyno(h).run(theta, w_knee, pwm)
     e = kt * out["w_motor"]
-    assert abs(pwm / 255.0 * V - e) / R > 5.0 * I_max  # unlimited, the current would be > 50 A
+    assert abs(pwm / FULL * V - e) / R > 5.0 * I_max  # unlimited, the current would be > 50 A
     assert out["current_limited"] == 1.0
     assert out["i_motor"] == pytest.approx(math.copysign(I_max, pwm), rel=1e-6)
     assert out["v_terminal"] == pytest.approx(e + R * math.copysign(I_max, pwm), rel=1e-6)
@@ -273,7 +314,7 @@ def test_back_emf_beyond_the_supply_is_not_limited(actuator_fmu: Path) -> None:
         V, R, kt, I_max = h.get_value("V_supply"), h.get_value("R"), h.get_value("k_t"), h.get_value("I_max")
         N = ratio_at(h, theta)
         w_knee = 1.2 * V / kt / N
-        out = Dyno(h).run(theta, w_knee, 255.0)
+        out = Dyno(h).run(theta, w_knee, FULL)
     assert out["v_terminal"] == pytest.approx(V, rel=1e-12)
     assert out["i_motor"] == pytest.approx((V - kt * out["w_motor"]) / R, rel=1e-6)
     assert out["i_motor"] < -I_max
@@ -281,7 +322,7 @@ def test_back_emf_beyond_the_supply_is_not_limited(actuator_fmu: Path) -> None:
 
 @pytest.mark.parametrize(
     ("pwm", "h_max", "rel"),
-    [(8.0, 4e-5, 5e-5), (255.0, 4e-5, 5e-4), (8.0, 1e-6, 1e-10), (255.0, 1e-6, 1e-10)],
+    [(8.0, 4e-5, 5e-5), (FULL, 4e-5, 5e-4), (8.0, 1e-6, 1e-10), (FULL, 1e-6, 1e-10)],
 )
 def test_current_step_response(actuator_fmu: Path, pwm: float, h_max: float, rel: float) -> None:
     """Blocked rotor, voltage step at t = 0: i = V/R (1 - exp(-t R/L)) below the limit; at the limit the
@@ -294,8 +335,8 @@ def test_current_step_response(actuator_fmu: Path, pwm: float, h_max: float, rel
         h.do_step(0.0, t)
         i = h.get_value("i_motor")
     tau_e = L / R
-    if pwm / 255.0 * V / R < I_max:
-        expected = pwm / 255.0 * V / R * (1.0 - math.exp(-t / tau_e))
+    if pwm / FULL * V / R < I_max:
+        expected = pwm / FULL * V / R * (1.0 - math.exp(-t / tau_e))
     else:
         expected = I_max * (1.0 - math.exp(-2.0 * t / tau_e))
     assert i == pytest.approx(expected, rel=rel)
@@ -308,7 +349,7 @@ def test_step_averaged_torque_carries_the_step_impulse(actuator_fmu: Path) -> No
     with actuator(actuator_fmu, theta=theta) as h:
         R, L, I_max, kt = h.get_value("R"), h.get_value("L"), h.get_value("I_max"), h.get_value("k_t")
         N = ratio_at(h, theta)
-        h.set_values({"pwm": 255.0})
+        h.set_values({"pwm": FULL})
         averaged, instant = h.get_value("knee.tau"), h.get_value("tau_instant")
         h.do_step(0.0, H)
         torque_at_end = h.get_value("tau_instant")
@@ -331,7 +372,7 @@ def test_efficiency_follows_the_power_flow(actuator_fmu: Path, speed_fraction: f
     theta, pwm = 0.6, 128.0
     with actuator(actuator_fmu, theta=theta) as h:
         eta = h.get_value("eta_gear") * h.get_value("eta_screw")
-        w0 = h.get_value("w_noload") * pwm / 255.0  # roughly the no-load speed at this PWM
+        w0 = h.get_value("w_noload") * pwm / FULL  # roughly the no-load speed at this PWM
         N = ratio_at(h, theta)
         w_knee = speed_fraction * w0 / N
         out = Dyno(h).run(theta, w_knee, pwm)

@@ -1,4 +1,4 @@
-"""The knee-speed limit of the seed-001 drivetrain (seed 001 section 4.2): at PWM 255 the unloaded knee can
+"""The knee-speed limit of the seed-001 drivetrain (seed 001 section 4.2): at full PWM the unloaded knee can
 turn no faster than the motor's no-load speed through N(theta), w_knee_max = (V/k_e)/N(theta); compared with
 the swing-phase knee velocities of the shipped walking trials (Fukuchi 2018 WBDS)."""
 
@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from fmu_support import built_fmu
+from fmu_support import built_fmu, spec_start
 
 from kneecosim.gait.reference import GaitReference
 from kneecosim.gait.shipped import load_shipped_trial
@@ -18,6 +18,7 @@ from plants.fmu import FmuHandle
 
 STEP = 1e-5  # s, dynamometer step (the knee is re-set to its pose every step)
 SETTLE = 4e-3  # s, 23 electrical time constants
+FULL = spec_start("Actuator", "pwm_full_scale")  # the driver's full-scale PWM (seed 001 section 2.2.1)
 
 
 @pytest.fixture(scope="module")
@@ -45,7 +46,7 @@ def no_load_knee_speed(h: FmuHandle, start: object, theta: float, pwm: float) ->
 
     h.set_values({"knee.phi": theta})
     N = h.get_value("ratio")
-    guess = pwm / 255.0 * h.get_value("V_supply") / h.get_value("k_t") / N
+    guess = pwm / h.get_value("pwm_full_scale") * h.get_value("V_supply") / h.get_value("k_t") / N
     w0, w1 = 0.95 * guess, guess
     f0, f1 = net(w0), net(w1)
     for _ in range(20):
@@ -58,19 +59,19 @@ def no_load_knee_speed(h: FmuHandle, start: object, theta: float, pwm: float) ->
 
 @pytest.fixture(scope="module")
 def speed_table(actuator_fmu: Path) -> dict[str, np.ndarray]:
-    """Measured no-load knee speed at PWM 255 every 5 deg over 0-90 deg, with N(theta) and V/k_e."""
+    """Measured no-load knee speed at full PWM every 5 deg over 0-90 deg, with N(theta) and V/k_e."""
     angles = np.arange(0.0, 90.1, 5.0)
     with FmuHandle(actuator_fmu, "speed_limit") as h:
         h.initialize(0.0)
         start = h.get_state()
         V, kt = h.get_value("V_supply"), h.get_value("k_t")
-        rows = [no_load_knee_speed(h, start, math.radians(a), 255.0) for a in angles]
+        rows = [no_load_knee_speed(h, start, math.radians(a), FULL) for a in angles]
     w, N = np.array(rows).T
     return {"deg": angles, "w": w, "N": N, "V_over_ke": np.full_like(w, V / kt)}
 
 
 def test_max_knee_velocity_at_full_pwm(speed_table: dict[str, np.ndarray]) -> None:
-    """Measured no-load knee speed at PWM 255 equals (V/k_e)/N(theta) within 1 % over 0-90 deg (friction makes
+    """Measured no-load knee speed at full PWM equals (V/k_e)/N(theta) within 1 % over 0-90 deg (friction makes
     it 0.28 % lower); it ranges 4.37-6.18 rad/s, slowest where the moment arm is longest (about 40 deg)."""
     deg, w, N = speed_table["deg"], speed_table["w"], speed_table["N"]
     analytic = speed_table["V_over_ke"] / N

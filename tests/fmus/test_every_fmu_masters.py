@@ -7,10 +7,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from crosscheck_support import run_fmpy, run_libcosim, run_loop
 from fmpy import read_model_description
 
 from orchestrator import paths
-from orchestrator.crosscheck import run_fmpy, run_libcosim, run_loop
 
 H = 1e-3
 N = 600

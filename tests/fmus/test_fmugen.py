@@ -165,6 +165,16 @@ def _depends_on_non_input(spec: dict[str, Any]) -> str:
     return "y.out"
 
 
+def _required_parameter(spec: dict[str, Any]) -> str:
+    spec["variables"][0]["required"] = True
+    return "p.gain"
+
+
+def _required_not_boolean(spec: dict[str, Any]) -> str:
+    spec["variables"][1]["required"] = "yes"
+    return "u.in"
+
+
 @pytest.mark.parametrize(
     ("break_spec", "words"),
     [
@@ -173,6 +183,8 @@ def _depends_on_non_input(spec: dict[str, Any]) -> str:
         (_input_without_unit, "unit"),
         (_reserved_vr, "reserved"),
         (_depends_on_non_input, "depends_on"),
+        (_required_parameter, "inputs only"),
+        (_required_not_boolean, "true or false"),
     ],
 )
 def test_bad_spec_raises_naming_the_variable(tmp_path: Path, break_spec: SpecBreaker, words: str) -> None:
@@ -197,6 +209,22 @@ def test_unknown_unit_in_spec_names_the_variable(tmp_path: Path) -> None:
         fmugen.load_spec(path)
     assert "'u.in'" in str(err.value)
     assert "furlong" in str(err.value)
+
+
+def test_required_input_is_a_tool_annotation(tmp_path: Path) -> None:
+    """`required: true` on an input becomes <Annotations><Tool name="kneecosim"><Input required="true"/> after
+    the type element (FMI 2.0 gives every input a start value, so only a tool annotation can say it has no
+    sensible default); the start value stays, and an input without the key gets no annotation."""
+    spec = _minimal_spec()
+    spec["variables"][1]["required"] = True
+    root = ET.fromstring(fmugen.model_description_xml(fmugen.load_spec(_write(tmp_path, spec))))
+    variables = {sv.get("name"): sv for sv in root.iter("ScalarVariable")}
+    u_in = variables["u.in"]
+    assert [child.tag for child in u_in] == ["Real", "Annotations"]
+    assert u_in[0].get("start") == "0.0"
+    (mark,) = u_in.findall("Annotations/Tool[@name='kneecosim']/Input")
+    assert mark.attrib == {"required": "true"}
+    assert [child.tag for child in variables["p.gain"]] == ["Real"]
 
 
 # ---- the generated Leg description and header
@@ -230,8 +258,11 @@ def test_every_spec_variable_appears_with_its_attributes(leg_spec: Any, built_xm
         assert int(sv.get("valueReference", "-1")) == var.vr, var.name
         assert sv.get("causality") == var.causality, var.name
         assert sv.get("variability") == var.variability, var.name
-        (typed,) = list(sv)
+        typed = sv[0]
         assert typed.tag == var.type, var.name
+        marks = sv.findall("Annotations/Tool[@name='kneecosim']/Input[@required='true']")
+        assert [child.tag for child in sv] == [var.type, *(["Annotations"] if var.required else [])], var.name
+        assert len(marks) == int(var.required), var.name
         expected_unit = None if var.unit in (None, "1") else var.unit
         assert typed.get("unit") == expected_unit, var.name
         if var.causality in ("parameter", "input"):

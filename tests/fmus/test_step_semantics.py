@@ -17,10 +17,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from crosscheck_support import run_libcosim, run_loop, zero_order_hold_table
 from fmpy import read_model_description, simulate_fmu
 from fmpy.simulation import Input
-
-from orchestrator.crosscheck import run_libcosim, run_loop, zero_order_hold_table
 
 H = 1e-3
 N_STEPS = 2000  # 2 s

@@ -83,7 +83,7 @@ def test_list_shows_every_model_controller_and_kind(capsys: pytest.CaptureFixtur
     assert "controllers.prosthesis.pid:KneePid" in refs
     missing = [r for r in refs if not re.search(rf"^  {re.escape(r)}(\s|$)", out, re.MULTILINE)]
     assert not missing
-    assert "orchestrator.freqresp:PlantInputInjection" in out
+    assert "controllers.excitation:PlantInputInjection" in out
     for union in (scenario_schema.ComponentConfig, scenario_schema.Signal, scenario_schema.Metric):
         for tag in _tags(union):
             assert re.search(rf"^  {tag}\s", out, re.MULTILINE), tag
@@ -161,7 +161,10 @@ def test_describe_controller_shows_every_port_and_parameter(capsys: pytest.Captu
         assert port.unit in row.split() and _flat(port.description) in _flat(row)
     for key, spec in KneePid.parameters.items():
         row = _row(out, key).split()
-        assert float(row[1]) == spec.default and row[2] == spec.unit
+        if spec.default is None:  # a required parameter: a scenario must give it
+            assert row[1] == "required" and row[2] == spec.unit
+        else:
+            assert float(row[1]) == spec.default and row[2] == spec.unit
         assert _range(" ".join(row)) == (spec.min, spec.max)
         assert _flat(f"{spec.description}; source: {spec.source}") in flat
     assert main(["describe", "KneePid"]) == 0  # a unique class name is enough
@@ -183,3 +186,18 @@ def test_typo_gives_one_line_with_close_matches(capsys: pytest.CaptureFixture[st
     assert main(["describe", "this:x"]) == 2
     captured = capsys.readouterr()
     assert captured.out == "" and len(captured.err.splitlines()) == 1 and "project's packages" in captured.err
+
+
+def test_describe_marks_the_inputs_a_scenario_must_connect(capsys: pytest.CaptureFixture[str]) -> None:
+    """Required inputs (the spec's `required: true`, read back from the XML annotation) carry a '*'; the
+    others, which keep their start values, do not."""
+    from orchestrator.scenario import fmu_inputs
+
+    for model in ("Leg", "Sensors"):
+        assert main(["describe", model]) == 0
+        out = capsys.readouterr().out
+        marks = fmu_inputs(paths.fmu_path(model))
+        assert any(marks.values()) and not all(marks.values())
+        for name, required in marks.items():
+            starred = re.search(rf"^  {re.escape(name)} \*  ", out, re.MULTILINE) is not None
+            assert starred == required, (model, name)

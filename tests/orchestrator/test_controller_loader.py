@@ -110,7 +110,7 @@ def test_module_on_sys_path_is_not_imported(tmp_path: Path, monkeypatch: pytest.
     monkeypatch.syspath_prepend(str(tmp_path / "elsewhere"))
     err = _refusal(_scenario(tmp_path / "scen", "sneaky_module:X"))
     assert err.problem == (
-        "'sneaky_module:X' is not in the project's packages (controllers, kneecosim, plants, orchestrator), "
+        "'sneaky_module:X' is not in the project's packages (controllers, kneecosim, plants, orchestrator, analyses), "
         f"the scenario's folder ({tmp_path / 'scen'}) or a --controllers folder"
     )
     assert err.line is not None

@@ -84,9 +84,10 @@ def test_stride_window_excludes_the_first_stride() -> None:
 def test_saturation_fraction_overall_and_per_phase() -> None:
     sig = gait_signals()
     phase = sig["gait.phase"]
-    sig["pid.pwm"] = np.where(phase > 0.72 + 1e-9, -255.0, 100.0)  # saturated in swing extension only
+    full = 200.0  # a PWM full scale (scenarios give the Actuator's: limit: {from: act.pwm_full_scale})
+    sig["pid.pwm"] = np.where(phase > 0.72 + 1e-9, -full, 100.0)  # saturated in swing extension only
     sig["fsm.limit"] = np.full(phase.size, 100.0)
-    metric = SaturationMetric(kind="saturation", name="sat", signal="pid.pwm", limit=255.0, gait="gait")
+    metric = SaturationMetric(kind="saturation", name="sat", signal="pid.pwm", limit=full, gait="gait")
     out = saturation(metric, sig["t"], sig, STRIDE).values
     assert out["sat"] == pytest.approx(np.mean(phase > 0.72 + 1e-9))
     assert out["sat_swing_extension"] == 1.0

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 from pathlib import Path
 from typing import Any
 
@@ -90,7 +91,7 @@ def test_speed_sweep_tabulates_rmse_and_saturation_against_speed(tmp_path: Path)
     rows = list(csv.DictReader((out / "sweep.csv").read_text().splitlines()))
     assert [float(r["speed_m_s"]) for r in rows] == [0.49, 1.58]  # from the strides table
     slow, fast = rows
-    assert float(fast["pwm_at_255"]) > float(slow["pwm_at_255"])  # faster swings need the full PWM
+    assert float(fast["pwm_at_full_scale"]) > float(slow["pwm_at_full_scale"])  # faster swings need the full PWM
     assert (out / "sweep.png").is_file()
 
 
@@ -114,8 +115,10 @@ def test_full_trajectory_configuration_beats_the_paper_scheme(tmp_path: Path, su
 
 def test_trajectory_pid_gains_are_the_ones_the_loop_analysis_retunes(tmp_path: Path) -> None:
     """The retuned configuration's gains are not hand-picked: they are what `kneecosim analyze` gives for
-    the scenario's own plant (default targets), rounded to 5 digits, and Kv is the model's PWM per knee speed."""
-    from orchestrator.analyze import AnalysisOptions, analyze
+    the scenario's own plant (default targets), rounded to 5 digits, and Kv is the model's PWM per knee speed: the
+    scenario takes it from the Actuator ({from: act.pwm_per_knee_speed}, at its phi_nominal) and the analysis
+    linearizes at that same angle, so the two agree to the last bit."""
+    from analyses.knee_loop.analyze import AnalysisOptions, analyze
     from orchestrator.scenario import load_scenario
 
     scenario = load_scenario(TRAJECTORY)
@@ -125,7 +128,12 @@ def test_trajectory_pid_gains_are_the_ones_the_loop_analysis_retunes(tmp_path: P
     for key in ("Kp", "Ki"):
         assert params[key] == pytest.approx(retuned[key], rel=1e-4)
     assert params["Kd"] == pytest.approx(retuned["Kd"], abs=1e-3)
-    assert params["Kv"] == pytest.approx(summary["model"]["pwm_per_knee_speed_s_per_rad"], rel=1e-3)
+    assert params["Kv"] == {"from": "act.pwm_per_knee_speed"}  # computed from the FMU, not a copied number
+    act = scenario.fmus["act"]
+    phi_nominal = float(act.parameters.get("phi_nominal", str(act.variables["phi_nominal"].start)))
+    assert summary["operating_point"]["theta0_deg"] == pytest.approx(math.degrees(phi_nominal), rel=1e-12)
+    kv = scenario.controllers["pid"].controller.values["Kv"]
+    assert kv == pytest.approx(summary["model"]["pwm_per_knee_speed_s_per_rad"], rel=1e-12)
     assert retuned["phase_margin_deg"] >= 60.0 and retuned["gain_margin_db"] >= 10.0
 
 

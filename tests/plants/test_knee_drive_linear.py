@@ -13,6 +13,7 @@ import pytest
 import yaml
 from fmpy import read_model_description
 
+from analyses.knee_loop.loop_analysis import frequency_response
 from orchestrator.master import run_master
 from orchestrator.paths import fmu_path
 from orchestrator.scenario import load_scenario
@@ -26,7 +27,6 @@ from plants.knee_drive_linear import (
     fmu_parameters,
     knee_drive,
 )
-from plants.loop_analysis import frequency_response
 
 THETA0 = math.radians(30.0)
 H = 1e-3
@@ -82,6 +82,21 @@ def test_numbers_are_the_fmus_at_the_operating_point(fmus: tuple[Path, Path], dr
     assert drive.tau_gravity == pytest.approx(-drive.mass * leg["g"] * drive.com * math.sin(THETA0), rel=1e-12)
 
 
+def test_pwm_per_knee_speed_is_the_actuators_at_its_nominal_angle(fmus: tuple[Path, Path]) -> None:
+    """KneeDrive's velocity feedforward k_t N / (V_supply / pwm_full_scale) at theta0 = the Actuator's phi_nominal
+    is, bit for bit, the Actuator's calculated parameter pwm_per_knee_speed; also with overrides (here the lever,
+    the supply and the full scale) and at another nominal angle."""
+    for over in ({}, {"lever_length": 0.05, "V_supply": 24.0, "pwm_full_scale": 200.0, "phi_nominal": 1.1}):
+        phi = fmu_parameters(fmus[0], over)["phi_nominal"]
+        d = knee_drive(*fmus, theta0=float(phi), actuator_parameters=over, leg_parameters={"mode": "prosthesis"})
+        with FmuHandle(fmus[0], "nominal") as h:
+            h.set_values(over)
+            h.initialize(0.0)
+            assert d.pwm_per_knee_speed == h.get_value("pwm_per_knee_speed")
+            assert h.get_value("ratio_nominal") == d.N
+        assert d.pwm_full_scale == over.get("pwm_full_scale", _starts(fmus[0])["pwm_full_scale"])
+
+
 def test_overrides_reach_the_model(fmus: tuple[Path, Path]) -> None:
     """Scenario parameter overrides change the model's numbers (here R, the lever and the Leg's mass)."""
     d = knee_drive(
@@ -105,8 +120,9 @@ def test_holding_pwm_and_dc_gain_match_closed_form(fmus: tuple[Path, Path], driv
     N, dN = _lever(a, THETA0)
     m, c = leg["prosthesis_mass"], leg["prosthesis_com_fraction"] * leg["prosthesis_length"]
     i0 = m * leg["g"] * c * math.sin(THETA0) / (N * a["k_t"])
-    pwm0 = 255.0 * a["R"] * i0 / a["V_supply"]
-    dc = (a["V_supply"] / 255.0) * N * a["k_t"] / (a["R"] * (m * leg["g"] * c * math.cos(THETA0) - dN * a["k_t"] * i0))
+    full = a["pwm_full_scale"]  # the Actuator's PWM that applies V_supply
+    pwm0 = full * a["R"] * i0 / a["V_supply"]
+    dc = (a["V_supply"] / full) * N * a["k_t"] / (a["R"] * (m * leg["g"] * c * math.cos(THETA0) - dN * a["k_t"] * i0))
     assert drive.pwm0 == pytest.approx(pwm0, rel=1e-9)
     assert float(continuous(drive)[0, 0].dcgain()) == pytest.approx(dc, rel=1e-9)
     assert float(discrete_cosim(drive, H)[0, 0].dcgain()) == pytest.approx(dc, rel=1e-9)

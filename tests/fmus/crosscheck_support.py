@@ -1,5 +1,6 @@
-"""Step one FMU with the same inputs under other masters — fmpy.simulate_fmu, libcosim — and a plain
-FmuHandle loop, to check that a result does not depend on who steps the FMU.
+"""Test support for the FMU tests (`from crosscheck_support import ...`): step one FMU with the same inputs
+under other masters — fmpy.simulate_fmu, libcosim — and a plain FmuHandle loop, to check that a result does
+not depend on who steps the FMU.
 
 Common semantics: at t_k = k*H the master sets u(t_k), calls doStep(t_k, H) and reads the outputs
 at t_k + H. Each runner returns the outputs at t_1 .. t_n as rows (n = len(samples) - 1).

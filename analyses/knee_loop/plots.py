@@ -14,9 +14,8 @@ import control
 import matplotlib.pyplot as plt
 import numpy as np
 
-from orchestrator.freqresp import Validation
-from plants.knee_drive_linear import angle_from_pwm, discrete_cosim, discrete_zoh
-from plants.loop_analysis import (
+from analyses.knee_loop.freqresp import Validation
+from analyses.knee_loop.loop_analysis import (
     LoopReport,
     closed_loop,
     frequency_grid,
@@ -24,6 +23,7 @@ from plants.loop_analysis import (
     loop_gain,
     step_times,
 )
+from plants.knee_drive_linear import angle_from_pwm, discrete_cosim, discrete_zoh
 
 
 def _db(x: np.ndarray) -> np.ndarray:

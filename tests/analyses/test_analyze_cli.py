@@ -49,7 +49,7 @@ def test_analyze_writes_the_folder_with_margins_and_validation(
     given, tuned = s["pid_scenario"], s["pid_retuned"]
     assert (given["Kp"], given["Ki"], given["Kd"]) == (800.0, 200.0, 1.0)
     assert tuned["phase_margin_deg"] >= 55.0 and tuned["gain_margin_db"] >= 12.0
-    assert tuned["crossover_hz"] > given["crossover_hz"] and tuned["step_peak_pwm"] <= 255.0
+    assert tuned["crossover_hz"] > given["crossover_hz"] and tuned["step_peak_pwm"] <= s["targets"]["pwm_max"]
     assert s["operating_point"]["theta0_deg"] == pytest.approx(30.0)
     v = s["validation"]
     assert v["plant"]["max_abs_error_db"] < 1.0 and v["plant"]["max_abs_error_deg"] < 5.0

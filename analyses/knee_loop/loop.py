@@ -9,21 +9,17 @@ with the field that differs.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 from fmpy import read_model_description
 
+from analyses.knee_loop.loop_analysis import PidGains
 from orchestrator.errors import ScenarioError
 from orchestrator.scenario import Scenario
 from orchestrator.scenario_schema import parse_connection
 from orchestrator.yaml_lines import line_of, load_with_lines
 from plants.fmu import FmuError
 from plants.knee_drive_linear import KneeDrive, fmu_parameters, knee_drive
-from plants.loop_analysis import PidGains
-
-#: Operating point when the scenario gives none: mid-range of the 0-90 deg prosthetic knee.
-DEFAULT_THETA0 = math.radians(30.0)
 
 
 def scenario_error(scenario: Scenario, path: tuple[object, ...], problem: str) -> ScenarioError:
@@ -111,11 +107,15 @@ def find_knee_loop(scenario: Scenario, need_pid: bool = True) -> KneeLoop:
 
 
 def default_operating_point(scenario: Scenario, loop: KneeLoop) -> tuple[float, float]:
-    """(theta0, thigh_phi): the Leg's phi_start when it starts there (else 30 deg), and its constant thigh.phi
-    input (else 0, vertical)."""
-    leg = scenario.fmus[loop.leg]
+    """(theta0, thigh_phi): the Leg's phi_start when it starts there, else (a Leg that follows a gait reference)
+    the Actuator's phi_nominal, the angle its pwm_per_knee_speed (the Kv a scenario may take) is defined at;
+    and the Leg's constant thigh.phi input (else 0, vertical)."""
+    leg, act = scenario.fmus[loop.leg], scenario.fmus[loop.actuator]
     params = fmu_parameters(leg.path, leg.parameters)
-    theta0 = DEFAULT_THETA0 if params["init_from_reference"] else float(params["phi_start"])
+    if params["init_from_reference"]:
+        theta0 = float(fmu_parameters(act.path, act.parameters)["phi_nominal"])
+    else:
+        theta0 = float(params["phi_start"])
     return theta0, float(leg.inputs.get("thigh.phi", 0.0))
 
 

@@ -1,4 +1,4 @@
-"""plants/loop_analysis.py: margins and bandwidth of textbook loops against closed forms, the PID systems
+"""analyses/knee_loop/loop_analysis.py: margins and bandwidth of textbook loops against closed forms, the PID systems
 against KneePid itself, closed loops against hand-built ones, and the tuner against its targets."""
 
 from __future__ import annotations
@@ -9,10 +9,7 @@ import control
 import numpy as np
 import pytest
 
-from controllers.prosthesis.pid import KneePid
-from orchestrator.paths import fmu_path
-from plants.knee_drive_linear import discrete_cosim, knee_drive
-from plants.loop_analysis import (
+from analyses.knee_loop.loop_analysis import (
     PidGains,
     TuningTargets,
     bandwidth_hz,
@@ -26,6 +23,9 @@ from plants.loop_analysis import (
     pid_state_space,
     tune_pid,
 )
+from controllers.prosthesis.pid import KneePid
+from orchestrator.paths import fmu_path
+from plants.knee_drive_linear import KneeDrive, discrete_cosim, knee_drive
 
 DT = 1e-3
 
@@ -76,7 +76,7 @@ def test_pid_systems_reproduce_kneepid() -> None:
     n = 400
     r = np.r_[0.0, np.cumsum(rng.normal(0, 0.001, n - 1))]
     y = np.r_[0.0, np.cumsum(rng.normal(0, 0.001, n - 1))]  # KneePid's first call sees no dt: start from rest
-    pid = KneePid("pid", Kp=gains.Kp, Ki=gains.Ki, Kd=gains.Kd)
+    pid = KneePid("pid", Kp=gains.Kp, Ki=gains.Ki, Kd=gains.Kd, pwm_max=math.inf)  # unclipped, as the linear forms
     u = np.array([pid.step(k * DT, np.array([r[k], y[k], 1e9]))[0] for k in range(n)])
     t = np.arange(n) * DT
     by_tf = (
@@ -104,32 +104,43 @@ def test_closed_loop_on_a_discrete_integrator(delay: int) -> None:
 
 
 @pytest.fixture(scope="module")
-def knee_plant() -> control.StateSpace:
+def knee_drive_30() -> KneeDrive:
     act, leg = fmu_path("Actuator"), fmu_path("Leg")
     if not (act.is_file() and leg.is_file()):
         pytest.skip("Actuator.fmu / Leg.fmu not built: run `kneecosim build` first")
-    return discrete_cosim(knee_drive(act, leg, theta0=math.radians(30.0), leg_parameters={"mode": "prosthesis"}), DT)
+    return knee_drive(act, leg, theta0=math.radians(30.0), leg_parameters={"mode": "prosthesis"})
 
 
-def test_tuner_meets_its_targets_and_beats_the_default(knee_plant: control.StateSpace) -> None:
-    """Default targets (PM 60 deg, GM 10 dB, a 5 deg step within 255 PWM) on the knee loop with the encoder's
+@pytest.fixture(scope="module")
+def knee_plant(knee_drive_30: KneeDrive) -> control.StateSpace:
+    return discrete_cosim(knee_drive_30, DT)
+
+
+@pytest.fixture(scope="module")
+def full_scale(knee_drive_30: KneeDrive) -> float:
+    """The Actuator's pwm_full_scale, the PWM budget the targets default to in `kneecosim analyze`."""
+    return knee_drive_30.pwm_full_scale
+
+
+def test_tuner_meets_its_targets_and_beats_the_default(knee_plant: control.StateSpace, full_scale: float) -> None:
+    """Default targets (PM 60 deg, GM 10 dB, a 5 deg step within the full-scale PWM) on the knee loop with the encoder's
     one-sample delay: every target met, with a higher crossover than KneePid's default gains; here the PWM
     budget binds (a PI at 7.1 Hz), not the margins."""
-    targets = TuningTargets()
+    targets = TuningTargets(pwm_max=full_scale)
     tuned = tune_pid(knee_plant, 1, targets)
     m = margins(loop_gain(knee_plant[0, 0], tuned.gains, 1))
     assert m.stable and m.phase_margin_deg >= 60.0 - 1e-6 and m.gain_margin_db >= 10.0 - 1e-6
-    assert tuned.step_pwm <= 255.0
+    assert tuned.step_pwm <= targets.pwm_max
     default = margins(loop_gain(knee_plant[0, 0], PidGains(800.0, 200.0, 10.0), 1))
     assert m.crossover_hz > 3 * default.crossover_hz
 
 
-def test_tuner_runs_into_the_margins_when_the_step_is_small(knee_plant: control.StateSpace) -> None:
+def test_tuner_runs_into_the_margins_when_the_step_is_small(knee_plant: control.StateSpace, full_scale: float) -> None:
     """With a 0.5 deg step the PWM budget no longer binds: the best crossover sits on the margin targets."""
-    targets = TuningTargets(step_rad=math.radians(0.5))
+    targets = TuningTargets(step_rad=math.radians(0.5), pwm_max=full_scale)
     tuned = tune_pid(knee_plant, 1, targets)
     m = tuned.margins
     assert m.phase_margin_deg >= 60.0 - 1e-6 and m.gain_margin_db >= 10.0 - 1e-6
     assert min(m.phase_margin_deg - 60.0, m.gain_margin_db - 10.0) < 0.5
     with pytest.raises(ValueError, match="no PID"):
-        tune_pid(knee_plant, 1, TuningTargets(gain_margin_db=40.0, phase_margin_deg=89.0))
+        tune_pid(knee_plant, 1, TuningTargets(gain_margin_db=40.0, phase_margin_deg=89.0, pwm_max=full_scale))

@@ -17,9 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from kneecosim.component import Controller, Parameter, Port
-from orchestrator.errors import RunError
-from orchestrator.knee_loop import (
+from analyses.knee_loop.loop import (
     build_drive,
     default_operating_point,
     driver,
@@ -27,33 +25,14 @@ from orchestrator.knee_loop import (
     fmu_component,
     scenario_error,
 )
+from analyses.knee_loop.loop_analysis import PidGains, frequency_response, loop_gain
+from controllers.excitation import PlantInputInjection
+from orchestrator.errors import RunError
 from orchestrator.master import run_master
 from orchestrator.scenario import Scenario
 from orchestrator.scenario_schema import MultisineSignal, SignalSourceConfig
 from orchestrator.sources import multisine_lines
 from plants.knee_drive_linear import KneeDrive, angle_from_pwm, discrete_cosim, discrete_zoh
-from plants.loop_analysis import PidGains, frequency_response, loop_gain
-
-#: The Actuator's PWM input range (fmus/Actuator/variables.yaml, pwm: -255 ... 255).
-PWM_RANGE = 255.0
-
-
-class PlantInputInjection(Controller):
-    """Adds an excitation to a controller's command at the plant input: pwm = u + d, clipped to the PWM range."""
-
-    inputs = (
-        Port("u", "1", "controller command, PWM"),
-        Port("d", "1", "excitation, PWM"),
-    )
-    outputs = (Port("pwm", "1", "command plus excitation, PWM"),)
-    parameters = {  # noqa: RUF012
-        "limit": Parameter("1", PWM_RANGE, 0.0, PWM_RANGE, "output clip", "Actuator pwm input range"),
-    }
-
-    def step(self, t: float, inputs: np.ndarray) -> np.ndarray:
-        limit = self.values["limit"]
-        return np.array([min(max(float(inputs[0]) + float(inputs[1]), -limit), limit)])
-
 
 # ---------------------------------------------------------------- what the scenario measures
 

@@ -76,7 +76,8 @@ def loop_gain(plant: control.LTI, gains: PidGains, delay_samples: int) -> contro
 
 def velocity_feedforward(drive: KneeDrive) -> float:
     """Kv of KneePidFeedforward, PWM per rad/s of target velocity: the PWM whose voltage matches the back-EMF
-    of that knee speed, 255 k_e N(theta0) / V_supply (k_e = k_t), so the feedback corrects only the rest."""
+    of that knee speed, k_e N(theta0) / (V_supply / pwm_full_scale) (k_e = k_t), so the feedback corrects only
+    the rest."""
     return drive.pwm_per_knee_speed
 
 
@@ -254,14 +255,15 @@ def analyze_loop(
 # ---------------------------------------------------------------- tuning
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class TuningTargets:
-    """What the tuner must meet: margins, and the PWM a reference step of step_rad may ask for."""
+    """What the tuner must meet: margins, and the PWM a reference step of step_rad may ask for (pwm_max: the
+    budget, at most the Actuator's pwm_full_scale, which only the plant knows)."""
 
+    pwm_max: float
     phase_margin_deg: float = 60.0
     gain_margin_db: float = 10.0
     step_rad: float = math.radians(5.0)
-    pwm_max: float = 255.0
     integral_ratio: float = 10.0  # integral corner Ki/Kp = crossover / integral_ratio
 
 
@@ -350,7 +352,7 @@ class Tuning:
 def tune_pid(
     plant: control.StateSpace,
     delay_samples: int,
-    targets: TuningTargets | None = None,
+    targets: TuningTargets,
     n_grid: int = 80,
     extra_phase_deg: tuple[float, ...] = (0.0, 5.0, 10.0, 15.0, 20.0, 30.0),
 ) -> Tuning:
@@ -359,7 +361,6 @@ def tune_pid(
     phase (a larger design margin trades Kp for Kd, which a step does not see: the derivative is on the
     measurement); every candidate's actual margins (all crossings of the full loop) and step PWM are checked.
     Raises ValueError when none passes."""
-    targets = targets or TuningTargets()
     loop = _TuningLoop(plant[0, 0], delay_samples)
     best: Tuning | None = None
     for w_c in np.geomspace(2 * math.pi * 0.05, 0.5 * math.pi / loop.dt, n_grid):

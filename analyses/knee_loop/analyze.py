@@ -13,16 +13,16 @@ from typing import Any
 
 import numpy as np
 
+from analyses.knee_loop.freqresp import Validation, validate
+from analyses.knee_loop.loop import KneeLoop, build_drive, default_operating_point, find_knee_loop, fmu_component
+from analyses.knee_loop.loop_analysis import LoopReport, TuningTargets, analyze_loop, tune_pid
+from analyses.knee_loop.plots import plot_bode, plot_freqresp, plot_steps
 from orchestrator import paths
 from orchestrator.errors import ScenarioError
-from orchestrator.freqresp import Validation, validate
-from orchestrator.knee_loop import KneeLoop, build_drive, default_operating_point, find_knee_loop, fmu_component
-from orchestrator.loop_plots import plot_bode, plot_freqresp, plot_steps
 from orchestrator.result_folder import claim
 from orchestrator.scenario import Scenario, load_scenario
 from orchestrator.scenario_schema import MultisineSignal, SignalSourceConfig
 from plants.knee_drive_linear import NEGLECTED, STATES, KneeDrive, continuous, discrete_cosim
-from plants.loop_analysis import LoopReport, TuningTargets, analyze_loop, tune_pid
 
 #: The validation experiment for scenarios that carry no excitation of their own.
 DEFAULT_VALIDATION = paths.ROOT / "scenarios" / "prosthesis_freqresp.yaml"
@@ -39,7 +39,7 @@ class AnalysisOptions:
     pm_deg: float = 60.0
     gm_db: float = 10.0
     step_deg: float = 5.0
-    pwm_max: float = 255.0
+    pwm_max: float | None = None  # None: the Actuator's pwm_full_scale
     validation: Path | None = None  # default: the scenario itself when it has a multisine, else DEFAULT_VALIDATION
     validate: bool = True
     controller_dirs: tuple[Path, ...] = ()  # --controllers: also for the validation scenario's controllers
@@ -171,7 +171,6 @@ def _check_options(scenario: Scenario, options: AnalysisOptions) -> None:
         ("--pm-deg", options.pm_deg, 0.0 < options.pm_deg < 90.0, "must lie in (0, 90) deg"),
         ("--gm-db", options.gm_db, 0.0 < options.gm_db < 60.0, "must lie in (0, 60) dB"),
         ("--step-deg", options.step_deg, 0.0 < options.step_deg <= 90.0, "must lie in (0, 90] deg"),
-        ("--pwm-max", options.pwm_max, 0.0 < options.pwm_max <= 255.0, "must lie in (0, 255] PWM"),
     )
     for flag, value, ok, problem in checks:
         if not (ok and math.isfinite(value)):
@@ -244,7 +243,17 @@ def _analyze_into(scenario: Scenario, options: AnalysisOptions, folder: Path) ->
     assert loop.gains is not None
     drive = build_drive(scenario, loop, *_operating_point(scenario, loop, options))
     plant = discrete_cosim(drive, scenario.spec.step_s)
-    targets = TuningTargets(options.pm_deg, options.gm_db, math.radians(options.step_deg), options.pwm_max)
+    full = drive.pwm_full_scale
+    pwm_max = full if options.pwm_max is None else options.pwm_max
+    if not (0.0 < pwm_max <= full and math.isfinite(pwm_max)):
+        problem = f"{pwm_max:g} must lie in (0, {full:g}] PWM (the Actuator's pwm_full_scale)"
+        raise ScenarioError(str(scenario.file), "--pwm-max", problem)
+    targets = TuningTargets(
+        phase_margin_deg=options.pm_deg,
+        gain_margin_db=options.gm_db,
+        step_rad=math.radians(options.step_deg),
+        pwm_max=pwm_max,
+    )
     try:
         tuned = tune_pid(plant, loop.delay_samples, targets)
     except ValueError as exc:
