@@ -120,7 +120,7 @@ def gait_phases(signals: dict[str, np.ndarray], gait: str) -> dict[str, np.ndarr
     = from there to the next heel strike (seed 001 Fig. 3b's three knee-pattern periods)."""
     stance = signals[f"{gait}.stance"] > 0.5
     stride = np.round(signals[f"{gait}.stride"]).astype(np.int64)
-    knee = signals[f"{gait}.knee_phi"]
+    knee = signals[f"{gait}.knee.phi"]
     flexion = np.zeros(stance.size, dtype=bool)
     swing = ~stance
     for k in np.unique(stride[swing]):

@@ -265,7 +265,11 @@ def _resolve_fmu(
     base: Path,
     sources: dict[str, GaitSource | SignalSource],
     scenario_seed: int = 0,
+    values: _LoadValues | None = None,
 ) -> ResolvedFmu:
+    """An FMU component with its file checked and its parameters and constant inputs resolved; a parameter
+    written {from: ...} takes a gait source's mass_kg / height_m or an already resolved FMU component's
+    parameter or calculated parameter (_LoadValues.value)."""
     path = _fmu_file(cfg.fmu, base)
     if path is None:
         raise chk.fail(
@@ -292,12 +296,9 @@ def _resolve_fmu(
             hint = variable_hint(pname, variables, "parameter")
             raise chk.fail(where, f"unknown parameter of {path.name}{hint}; allowed: {', '.join(params)}")
         if isinstance(value, FromSource):
-            src, attr = value.from_.split(".")
-            if src not in sources or attr not in ("mass_kg", "height_m"):
-                raise chk.fail(where, f"'{value.from_}' names no value; allowed: <gait source>.mass_kg, .height_m")
-            value = getattr(sources[src], attr)
-            if value is None:
-                raise chk.fail(where, f"'{src}' has no {attr} for this trial; give the value explicitly")
+            value = (values or _LoadValues({}, sources)).value(chk, where, value)
+            if params[pname].type == "Integer" and float(value).is_integer():
+                value = int(value)
         resolved_params[pname] = check_value(chk, where, params[pname], value)
     seed_var = params.get("seed")
     if seed_var is not None and seed_var.type == "Integer" and "seed" not in resolved_params:
@@ -329,6 +330,25 @@ def _period_ticks(chk: _Checker, name: str, period_s: float | None, step_s: floa
     return ticks
 
 
+def _fmu_order(spec: ScenarioFile, chk: _Checker) -> list[str]:
+    """FMU components ordered so that each comes after the FMU components its {from: ...} parameters name."""
+    deps: dict[str, list[str]] = {}
+    for name, cfg in spec.components.items():
+        if isinstance(cfg, FmuConfig):
+            deps[name] = []
+            for value in cfg.parameters.values():
+                if isinstance(value, FromSource):
+                    src = value.from_.split(".")[0]
+                    if isinstance(spec.components.get(src), FmuConfig) and src != name:
+                        deps[name].append(src)
+    try:
+        return list(TopologicalSorter(deps).static_order())
+    except CycleError as exc:
+        cycle = " -> ".join(exc.args[1])
+        problem = f"FMU parameters written {{from: ...}} refer to each other in a cycle: {cycle}"
+        raise chk.fail(("components",), problem) from None
+
+
 class _LoadValues:
     """What a {from: <component>.<name>} may name at load time: the resolved FMU components and the
     sources; calculated parameters are evaluated once per FMU component."""
@@ -342,7 +362,7 @@ class _LoadValues:
         """An FMU component's parameter (its scenario value, else its start value), its calculated parameter
         (the FMU initialized with the scenario's parameters and constant inputs), or a gait source's
         mass_kg / height_m; a one-line error naming what may be named otherwise."""
-        comp, name = ref.from_.split(".")
+        comp, name = ref.from_.split(".", 1)
         fmu = self.fmus.get(comp)
         if fmu is not None:
             kinds = ("parameter", "calculatedParameter")
@@ -406,10 +426,11 @@ def _resolve_controller(
     except (ValueError, TypeError) as exc:  # a value the class rejects, or one of a type it cannot use
         problem = str(exc) if isinstance(exc, ValueError) else f"{cls.__name__} rejects them (TypeError: {exc})"
         raise chk.fail(("components", name, "parameters"), problem or type(exc).__name__) from None
-    inputs = {p.name for p in controller.inputs}
+    inputs = [p.name for p in controller.inputs]
     for iname in cfg.inputs:
         if iname not in inputs:
-            raise chk.fail(("components", name, "inputs", iname), f"unknown input; allowed: {', '.join(inputs)}")
+            problem = f"unknown input{did_you_mean(iname, inputs)}; allowed: {', '.join(inputs)}"
+            raise chk.fail(("components", name, "inputs", iname), problem)
     return ResolvedController(name, controller, constants, 1)
 
 
@@ -513,10 +534,16 @@ def load_scenario(
             sources[name] = SignalSource(name, cfg, seed=derived_seed(spec.seed, name))
     controllers: dict[str, ResolvedController] = {}
     periods: dict[str, int] = {}
-    for name, cfg in spec.components.items():  # FMUs first: a controller may take {from:} values of them
-        if isinstance(cfg, FmuConfig):
-            fmus[name] = _resolve_fmu(name, cfg, chk, base, sources, spec.seed)
+    # FMUs first: a controller may take {from:} values of them; an FMU may take them of another FMU, so
+    # the FMUs are resolved in the order of those references (and kept in the scenario's order).
     load_values = _LoadValues(fmus, sources)
+    resolved: dict[str, ResolvedFmu] = {}
+    for name in _fmu_order(spec, chk):
+        cfg = spec.components[name]
+        assert isinstance(cfg, FmuConfig)
+        fmus[name] = resolved[name] = _resolve_fmu(name, cfg, chk, base, sources, spec.seed, load_values)
+    fmus.clear()
+    fmus.update({n: resolved[n] for n, c in spec.components.items() if isinstance(c, FmuConfig)})
     for name, cfg in spec.components.items():
         if isinstance(cfg, ControllerConfig):
             controllers[name] = _resolve_controller(name, cfg, chk, spec.step_s, base, dirs, load_values)

@@ -32,7 +32,7 @@ class Strict(BaseModel):
 class FromSource(Strict):
     """A parameter taken from another component's data, e.g. {from: gait.mass_kg}."""
 
-    from_: str = Field(alias="from", pattern=r"^[A-Za-z_]\w*\.[A-Za-z_]\w*$")
+    from_: str = Field(alias="from", pattern=r"^[A-Za-z_]\w*\.[A-Za-z_][\w.]*$")  # component.name (dots in name)
 
 
 def _parameter_value(value: Any, handler: ValidatorFunctionWrapHandler) -> Any:

@@ -19,20 +19,21 @@ from orchestrator.scenario_schema import (
 )
 
 GAIT_PORTS: tuple[Port, ...] = (
-    Port("thigh_phi", "rad", "Thigh angle from vertical, + forward"),
-    Port("thigh_w", "rad/s", "Thigh angular velocity"),
-    Port("thigh_a", "rad/s2", "Thigh angular acceleration"),
-    Port("thigh_j", "rad/s3", "Thigh angular jerk"),
-    Port("knee_phi", "rad", "Recorded knee angle, + flexion"),
-    Port("knee_w", "rad/s", "Recorded knee angular velocity"),
-    Port("knee_a", "rad/s2", "Recorded knee angular acceleration"),
-    Port("knee_j", "rad/s3", "Recorded knee angular jerk"),
-    Port("knee_tau", "N.m", "Recorded inverse-dynamics knee moment, + flexion"),
-    Port("hip_phi", "rad", "Recorded hip angle (thigh relative to pelvis), + flexion"),
+    Port("thigh.phi", "rad", "Thigh angle from vertical, + forward"),
+    Port("thigh.w", "rad/s", "Thigh angular velocity"),
+    Port("thigh.a", "rad/s2", "Thigh angular acceleration"),
+    Port("thigh.j", "rad/s3", "Thigh angular jerk"),
+    Port("knee.phi", "rad", "Recorded knee angle, + flexion"),
+    Port("knee.w", "rad/s", "Recorded knee angular velocity"),
+    Port("knee.a", "rad/s2", "Recorded knee angular acceleration"),
+    Port("knee.j", "rad/s3", "Recorded knee angular jerk"),
+    Port("knee.tau", "N.m", "Recorded inverse-dynamics knee moment, + flexion"),
+    Port("hip.phi", "rad", "Recorded hip angle (thigh relative to pelvis), + flexion"),
     Port("phase", "1", "Gait phase, 0 = heel strike, 1 = next heel strike"),
     Port("stride", "1", "Stride index since the start of the run"),
     Port("stance", "1", "1 in stance (before toe-off), 0 in swing"),
 )
+#: GaitReference.sample keys of the ports whose key is not the port name with "_" for "." (thigh.phi: thigh_phi)
 _KEYS = {"stride": "stride_index"}
 
 
@@ -53,7 +54,8 @@ class GaitSource(TimeSource):
 
     def sample(self, t: np.ndarray) -> np.ndarray:
         values = self.reference.sample(t)
-        return np.vstack([np.asarray(values[_KEYS.get(p.name, p.name)], dtype=np.float64) for p in GAIT_PORTS])
+        keys = (_KEYS.get(p.name, p.name.replace(".", "_")) for p in GAIT_PORTS)
+        return np.vstack([np.asarray(values[key], dtype=np.float64) for key in keys])
 
 
 def multisine_lines(spec: MultisineSignal) -> tuple[np.ndarray, np.ndarray]:

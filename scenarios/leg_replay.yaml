@@ -29,21 +29,21 @@ components:
       J_device: 0.0  # kg.m2: no device
 
 connections:
-  - gait.thigh_phi -> leg.thigh.phi
-  - gait.thigh_w -> leg.thigh.w
-  - gait.thigh_a -> leg.thigh.a
-  - gait.thigh_j -> leg.thigh.j
-  - gait.knee_phi -> leg.ref.phi
-  - gait.knee_w -> leg.ref.w
-  - gait.knee_a -> leg.ref.a
-  - gait.knee_j -> leg.ref.j
-  - gait.knee_tau -> leg.ref.tau
+  - gait.thigh.phi -> leg.thigh.phi
+  - gait.thigh.w -> leg.thigh.w
+  - gait.thigh.a -> leg.thigh.a
+  - gait.thigh.j -> leg.thigh.j
+  - gait.knee.phi -> leg.ref.phi
+  - gait.knee.w -> leg.ref.w
+  - gait.knee.a -> leg.ref.a
+  - gait.knee.j -> leg.ref.j
+  - gait.knee.tau -> leg.ref.tau
 
 metrics:
-  - {kind: rmse, name: knee_rmse_deg, signal: leg.knee.phi, reference: gait.knee_phi, unit: deg, per_stride: true}
-  - {kind: rmse, name: knee_rmse_first_stride_deg, signal: leg.knee.phi, reference: gait.knee_phi, unit: deg,
+  - {kind: rmse, name: knee_rmse_deg, signal: leg.knee.phi, reference: gait.knee.phi, unit: deg, per_stride: true}
+  - {kind: rmse, name: knee_rmse_first_stride_deg, signal: leg.knee.phi, reference: gait.knee.phi, unit: deg,
      strides: [0, 1]}
 
 plots:
-  - {name: knee_angle, signals: [leg.knee.phi, gait.knee_phi], unit: deg,
+  - {name: knee_angle, signals: [leg.knee.phi, gait.knee.phi], unit: deg,
      title: "Knee angle: simulated (Leg.fmu) vs recorded (Fukuchi 2018 WBDS01 T05)"}

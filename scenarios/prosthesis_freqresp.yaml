@@ -38,7 +38,7 @@ components:
     class: controllers.prosthesis.pid:KneePid
     parameters: {pwm_max: {from: act.pwm_full_scale}}
     # held where the Leg starts (30 deg), with no speed limit below the driver's full scale
-    inputs: {knee.target: {from: leg.phi_start}, speed_limit: {from: act.pwm_full_scale}}
+    inputs: {knee_target: {from: leg.phi_start}, speed_limit: {from: act.pwm_full_scale}}
   inject:
     kind: controller
     class: controllers.excitation:PlantInputInjection
@@ -53,7 +53,8 @@ components:
   sensors:
     kind: fmu
     fmu: Sensors
-    parameters: {encoder.bits: 20}
+    # the IMU's thigh and g are the Leg's (anatomy); its mounting above the knee is the Sensors' imu.knee_distance
+    parameters: {encoder.bits: 20, imu.thigh_length: {from: leg.thigh_length}, imu.g: {from: leg.g}}
     inputs: {thigh.phi: 0.0, thigh.w: 0.0, thigh.a: 0.0}
     # crank.tau and the fault inputs keep their start values (0, no fault): scenario.resolved.yaml lists them
 

@@ -39,27 +39,29 @@ components:
     fmu: Sensors
     # tilt filter: 1 s gives 1.7° rms against the thigh angle in walking, 0.5 s 3.0°, 2 s 2.0° (WBDS01 T01);
     # it starts settled, as on a prosthesis switched on before walking
-    parameters: {imu.tilt_tau: 1.0, imu.tilt_start_settled: true}
+    # the IMU's thigh and g are the Leg's (anatomy); its mounting above the knee is the Sensors' imu.knee_distance
+    parameters: {imu.tilt_tau: 1.0, imu.tilt_start_settled: true, imu.thigh_length: {from: leg.thigh_length},
+                 imu.g: {from: leg.g}}
     # crank.tau and the fault inputs keep their start values (0, no fault): scenario.resolved.yaml lists them
 
 connections:
-  - gait.thigh_phi -> leg.thigh.phi
-  - gait.thigh_w -> leg.thigh.w
-  - gait.thigh_a -> leg.thigh.a
-  - gait.thigh_j -> leg.thigh.j
-  - gait.knee_phi -> leg.ref.phi
-  - gait.knee_w -> leg.ref.w
-  - gait.knee_a -> leg.ref.a
-  - gait.knee_j -> leg.ref.j
-  - gait.thigh_phi -> sensors.thigh.phi
-  - gait.thigh_w -> sensors.thigh.w
-  - gait.thigh_a -> sensors.thigh.a
+  - gait.thigh.phi -> leg.thigh.phi
+  - gait.thigh.w -> leg.thigh.w
+  - gait.thigh.a -> leg.thigh.a
+  - gait.thigh.j -> leg.thigh.j
+  - gait.knee.phi -> leg.ref.phi
+  - gait.knee.w -> leg.ref.w
+  - gait.knee.a -> leg.ref.a
+  - gait.knee.j -> leg.ref.j
+  - gait.thigh.phi -> sensors.thigh.phi
+  - gait.thigh.w -> sensors.thigh.w
+  - gait.thigh.a -> sensors.thigh.a
   - leg.knee.phi -> sensors.knee.phi
   - leg.knee.w -> sensors.knee.w
   - leg.knee.a -> sensors.knee.a
-  - sensors.imu.tilt -> fsm.hip.phi
-  - sensors.imu.gyro -> fsm.hip.w
-  - fsm.knee_target -> pid.knee.target
+  - sensors.imu.tilt -> fsm.thigh.phi
+  - sensors.imu.gyro -> fsm.thigh.w
+  - fsm.knee_target -> pid.knee_target
   - fsm.speed_limit -> pid.speed_limit
   - sensors.encoder.phi -> pid.knee.phi
   - pid.pwm -> act.pwm
@@ -72,8 +74,8 @@ break_loops_at:
   - leg.knee.a -> act.knee.a
 
 metrics:
-  - {kind: rmse, name: knee_rmse_deg, signal: leg.knee.phi, reference: gait.knee_phi, unit: deg, per_stride: true}
-  - {kind: gait_phase_rmse, name: knee_deg, signal: leg.knee.phi, reference: gait.knee_phi, gait: gait,
+  - {kind: rmse, name: knee_rmse_deg, signal: leg.knee.phi, reference: gait.knee.phi, unit: deg, per_stride: true}
+  - {kind: gait_phase_rmse, name: knee_deg, signal: leg.knee.phi, reference: gait.knee.phi, gait: gait,
      unit: deg, strides: [2, 10]}
   - {kind: saturation, name: pwm_at_full_scale, signal: pid.pwm, limit: {from: act.pwm_full_scale}, gait: gait,
      strides: [2, 10]}
@@ -81,11 +83,11 @@ metrics:
 
 plots:
   - {name: fig18, unit: deg, strides: [7, 10], shade_stance: gait,
-     panels: [[gait.thigh_phi, sensors.imu.tilt], [gait.knee_phi, leg.knee.phi, fsm.knee_target]],
+     panels: [[gait.thigh.phi, sensors.imu.tilt], [gait.knee.phi, leg.knee.phi, fsm.knee_target]],
      title: "Thigh (hip) angle, subject's knee and prosthetic knee (seed 001 Fig. 18 style)"}
   - {name: fsm_state, signals: [fsm.state], strides: [7, 10], shade_stance: gait,
      title: "FSM state (0 stance, 1 swing flexion, 2 swing extension); grey: subject's stance"}
-  - {name: knee_angle, signals: [leg.knee.phi, gait.knee_phi], unit: deg,
+  - {name: knee_angle, signals: [leg.knee.phi, gait.knee.phi], unit: deg,
      title: "Prosthetic knee vs subject's knee, whole run"}
   - {name: actuator, panels: [[pid.pwm, fsm.speed_limit], [act.i_motor]], strides: [7, 10], shade_stance: gait,
      title: "PWM command, speed limit and motor current"}

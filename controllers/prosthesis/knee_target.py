@@ -28,7 +28,7 @@ PWM_MAX = Parameter(
 
 #: Section 2.2.2's timer: a thigh still this long straightens the knee (state machine and trajectory target).
 STILL_TIMEOUT = Parameter("s", 0.5, 0.0, 10.0, "still time before the knee straightens", "assumption")
-STILL_W = Parameter("rad/s", 0.1, 0.0, 10.0, "|hip.w| below which the thigh counts as still", "assumption")
+STILL_W = Parameter("rad/s", 0.1, 0.0, 10.0, "|thigh.w| below which the thigh counts as still", "assumption")
 
 
 def knee_amplitude(hip_pp: float, ca_knee: float) -> float:

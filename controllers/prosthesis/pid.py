@@ -20,7 +20,7 @@ class KneePid(Controller):
     """PWM = Kp·e + Ki·∫e dt - Kd·dφ/dt, e = target - φ, clipped to the speed limit."""
 
     inputs: tuple[Port, ...] = (
-        Port("knee.target", "rad", "knee target angle, + flexion"),
+        Port("knee_target", "rad", "knee target angle, + flexion"),
         Port("knee.phi", "rad", "encoder knee angle, + flexion"),
         Port("speed_limit", "1", "PWM magnitude limit M_lim"),
     )
@@ -71,7 +71,7 @@ class KneePidFeedforward(KneePid):
     """KneePid plus Kv × the target's velocity: the PWM whose back-EMF matches that knee speed, so the
     feedback only corrects the residual instead of lagging a moving target by Kv·ω/Kp."""
 
-    inputs = (*KneePid.inputs, Port("knee.target_w", "rad/s", "target velocity, + flexion"))
+    inputs = (*KneePid.inputs, Port("knee_target_w", "rad/s", "target velocity, + flexion"))
     parameters = {  # noqa: RUF012
         **KneePid.parameters,
         "Kv": Parameter(

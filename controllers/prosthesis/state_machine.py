@@ -31,15 +31,15 @@ SEED = "seed 001"
 
 
 class ProsthesisStateMachine(Controller):
-    """Hip angle and velocity in; gait state, threshold T, knee target (rad) and speed limit (PWM) out.
+    """Thigh angle and velocity in; gait state, threshold T, knee target (rad) and speed limit (PWM) out.
 
     Meant to run at 100 Hz (seed 001 section 2.2.2); deceleration (Eq. 4) is read from the change of
-    hip.w between consecutive ticks: |ω| decreasing, i.e. ω·Δω < 0.
+    thigh.w between consecutive ticks: |ω| decreasing, i.e. ω·Δω < 0.
     """
 
     inputs = (
-        Port("hip.phi", "rad", "hip angle, thigh relative to pelvis, + flexion"),
-        Port("hip.w", "rad/s", "hip angular velocity, + flexion (forward swing)"),
+        Port("thigh.phi", "rad", "thigh IMU angle from vertical (seed 001's hip angle), + forward"),
+        Port("thigh.w", "rad/s", "thigh IMU rate (seed 001's hip velocity), + forward swing"),
     )
     outputs = (
         Port("state", "1", "0 stance, 1 swing flexion, 2 swing extension"),
@@ -128,7 +128,7 @@ class ProsthesisStateMachine(Controller):
             self.state = STANCE
 
     def _timed_out(self, t: float, w: float) -> bool:
-        """True once |hip.w| has stayed below still_w for `timeout` seconds (section 2.2.2's timer)."""
+        """True once |thigh.w| has stayed below still_w for `timeout` seconds (section 2.2.2's timer)."""
         if abs(w) >= self.values["still_w"]:
             self._still_since = None
             return False

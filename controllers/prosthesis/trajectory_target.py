@@ -29,8 +29,8 @@ class TrajectoryKneeTarget(Controller):
     """Thigh angle and rate in; knee target (rad), its rate (rad/s), gait phase and PWM limit out."""
 
     inputs = (
-        Port("hip.phi", "rad", "thigh IMU angle from vertical, + forward"),
-        Port("hip.w", "rad/s", "thigh IMU rate, + forward"),
+        Port("thigh.phi", "rad", "thigh IMU angle from vertical, + forward"),
+        Port("thigh.w", "rad/s", "thigh IMU rate, + forward"),
     )
     outputs = (
         Port("knee_target", "rad", "knee target angle, + flexion"),
@@ -89,7 +89,7 @@ class TrajectoryKneeTarget(Controller):
             0.0,
             5.0,
             "thigh still this long: the stride clock stops",
-            "assumption: walking's |hip.w| < 0.1 rad/s dips last 14 ms (Winter), at most 81 ms (Fukuchi)",
+            "assumption: walking's |thigh.w| < 0.1 rad/s dips last 14 ms (Winter), at most 81 ms (Fukuchi)",
         ),
         "pwm_max": PWM_MAX,
     }

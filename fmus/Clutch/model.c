@@ -12,6 +12,8 @@
  * crank map stays monotonic and invertible for any state (the brace stops keep theta_t in 0-120 deg). */
 #define TH_MIN (-0.6)
 #define TH_MAX 2.8
+/* Intervals of the Simpson quadrature and of the error scan of the frontal-pin line (even). */
+#define PIN_FIT_N 2400
 
 /* ------------------------------------------------------------------------------------------------
  * Transmission (README eq. 1-3): crossed four-bar whose coupler is the tibial link, and a crank arm
@@ -26,23 +28,51 @@ typedef struct {
     double h2;   /* squared half-chord of the four-bar circle intersection (> 0 when assemblable) */
 } CrankGeo;
 
-static CrankGeo crank_geometry(const ModelData *d, double th) {
-    CrankGeo g;
+/* Pivots of the four-bar at a tibial-link angle theta (eq. 1): B femoral (A is the origin), C and D tibial. */
+typedef struct {
+    double alpha;          /* direction D->C of the tibial link */
+    double Bx, By, Cx, Cy; /* the frontal (anterior) pins B and C */
+    double Dx, Dy, wx, wy; /* D and w = C - D */
+    double h2;             /* squared half-chord of the circle intersection (> 0 when assemblable) */
+} FourBar;
+
+static FourBar fourbar_pins(const ModelData *d, double th) {
+    FourBar f;
     double L1 = REAL(d, fourbar_L1), L2 = REAL(d, fourbar_L2), L3 = REAL(d, fourbar_L3);
     double L4 = REAL(d, fourbar_L4);
     double pf = REAL(d, fourbar_pitch_femoral);
-    double alpha = REAL(d, fourbar_pitch_tibial) - th; /* direction D->C of the tibial link */
-    double Bx = L1 * cos(pf), By = L1 * sin(pf);
-    double wx = L3 * cos(alpha), wy = L3 * sin(alpha); /* C - D */
+    f.alpha = REAL(d, fourbar_pitch_tibial) - th;
+    f.Bx = L1 * cos(pf);
+    f.By = L1 * sin(pf);
+    f.wx = L3 * cos(f.alpha);
+    f.wy = L3 * sin(f.alpha);
     /* C lies on the circle |C - A| = L2 and D = C - w on |D - B| = L4, i.e. |C - (B + w)| = L4 (eq. 1). */
-    double cx = Bx + wx, cy = By + wy;
+    double cx = f.Bx + f.wx, cy = f.By + f.wy;
     double dist = sqrt(cx * cx + cy * cy);
     double a = (L2 * L2 - L4 * L4 + dist * dist) / (2.0 * dist);
-    g.h2 = L2 * L2 - a * a;
-    double h = sqrt(fmax(g.h2, 0.0));
+    f.h2 = L2 * L2 - a * a;
+    double h = sqrt(fmax(f.h2, 0.0));
     double ux = cx / dist, uy = cy / dist;
-    double Cx = a * ux + h * uy, Cy = a * uy - h * ux; /* the crossed branch: a u - h perp(u) */
-    double Dx = Cx - wx, Dy = Cy - wy;
+    f.Cx = a * ux + h * uy; /* the crossed branch: a u - h perp(u) */
+    f.Cy = a * uy - h * ux;
+    f.Dx = f.Cx - f.wx;
+    f.Dy = f.Cy - f.wy;
+    return f;
+}
+
+/* Distance between the frontal pins B and C, the string potentiometer's length (README eq. 13). */
+static double pin_distance(const ModelData *d, double th) {
+    FourBar f = fourbar_pins(d, th);
+    return hypot(f.Cx - f.Bx, f.Cy - f.By);
+}
+
+static CrankGeo crank_geometry(const ModelData *d, double th) {
+    CrankGeo g;
+    double L3 = REAL(d, fourbar_L3);
+    FourBar f = fourbar_pins(d, th);
+    double alpha = f.alpha, Bx = f.Bx, By = f.By;
+    double Cx = f.Cx, Cy = f.Cy, Dx = f.Dx, Dy = f.Dy;
+    g.h2 = f.h2;
     /* Velocities per unit knee rotation: C turns about A, D about B, the coupler turns at -1. */
     double wdx = L3 * sin(alpha), wdy = -L3 * cos(alpha); /* d w / d theta */
     double pCx = -Cy, pCy = Cx;                          /* perp(C): direction of dC */
@@ -100,13 +130,12 @@ static double knee_from_crank(const ModelData *d, double phi, double guess) {
 /* ------------------------------------------------------------------------------------------------
  * Flat motor, ball screw and pressure plate (README eq. 4-6). */
 
-static double i_limit(const ModelData *d) { return REAL(d, motor_i_max); }
-
+/* Current setpoint of the driver: engage times the holding current of tau_limit (eq. 7). */
 static double current_target(const ModelData *d) {
     if (!INT(d, power_ok)) {
         return 0.0;
     }
-    return fmin(i_limit(d), fmax(-i_limit(d), REAL(d, i_cmd)));
+    return fmin(1.0, fmax(0.0, REAL(d, engage))) * REAL(d, i_hold); /* [0, 1]: also the declared range */
 }
 
 static double current_tau(const ModelData *d) {
@@ -320,6 +349,17 @@ fmi2Status model_initialize(ModelInstance *m, int reset_states) {
                 REAL(d, r_eff), REAL(d, tau_hold_nominal));
         return fmi2Error;
     }
+    /* The driver's holding current (eq. 7 inverted): the stack force for tau_limit, plus what the return
+     * spring takes at the stack (eq. 6 equilibrium), divided by the screw force per ampere (eq. 4). */
+    double fn_limit = REAL(d, tau_limit) / (REAL(d, mu_s) * (double)INT(d, n_surfaces) * REAL(d, r_eff));
+    REAL(d, i_hold) = (f_touch + fn_limit * (ks + kst) / kst) / screw_force(d, 1.0);
+    if (REAL(d, i_hold) > REAL(d, motor_i_max)) {
+        fmu_log(m, LOG_STATUS_ERROR, fmi2Error,
+                "Clutch: tau_limit = %g N.m needs a holding current of %g A, more than the driver's %g A "
+                "(motor.i_max).",
+                REAL(d, tau_limit), REAL(d, i_hold), REAL(d, motor_i_max));
+        return fmi2Error;
+    }
     if (REAL(d, brace_stop_flexion) <= REAL(d, brace_stop_extension)) {
         fmu_log(m, LOG_STATUS_ERROR, fmi2Error,
                 "Clutch: brace flexion stop %g rad must lie above the extension stop %g rad.",
@@ -336,6 +376,30 @@ fmi2Status model_initialize(ModelInstance *m, int reset_states) {
         return fmi2Error;
     }
     REAL(d, crank_phi_ref) = crank_geometry(d, 0.0).psi;
+    /* String pot across the frontal pins (README eq. 13-14): its ends at the brace stops, the least-squares
+     * line over the brace range (Simpson's rule, error ~1e-15 m) and the error of inverting that line. */
+    double th0 = REAL(d, brace_stop_extension), th1 = REAL(d, brace_stop_flexion);
+    double span = th1 - th0, mid = 0.5 * (th0 + th1), hq = span / PIN_FIT_N;
+    double i0 = 0.0, i1 = 0.0;
+    for (int k = 0; k <= PIN_FIT_N; ++k) {
+        double th = th0 + k * hq, w = (k == 0 || k == PIN_FIT_N) ? 1.0 : (k % 2 ? 4.0 : 2.0);
+        double dist = pin_distance(d, th);
+        i0 += w * dist;
+        i1 += w * (th - mid) * dist;
+    }
+    i0 *= hq / 3.0;
+    i1 *= hq / 3.0;
+    double slope = i1 / (span * span * span / 12.0);
+    REAL(d, fourbar_pin_fit_slope) = slope;
+    REAL(d, fourbar_pin_fit_offset) = i0 / span - slope * mid;
+    REAL(d, fourbar_pin_d_extension) = pin_distance(d, th0);
+    REAL(d, fourbar_pin_d_flexion) = pin_distance(d, th1);
+    double worst = 0.0;
+    for (int k = 0; k <= PIN_FIT_N; ++k) {
+        double th = th0 + k * hq;
+        worst = fmax(worst, fabs((pin_distance(d, th) - REAL(d, fourbar_pin_fit_offset)) / slope - th));
+    }
+    REAL(d, fourbar_pin_linearity_error) = worst / span;
     if (reset_states) {
         double *x = d->x;
         x[0] = REAL(d, knee_phi);
@@ -403,6 +467,7 @@ void model_outputs(ModelInstance *m) {
     REAL(d, crank_phi) = cs.c.phi;
     REAL(d, crank_w) = d->p.stuck ? cs.barrel_w : r * cs.w;
     REAL(d, tibia_phi) = cs.th;
+    REAL(d, fourbar_pin_distance) = pin_distance(d, fmin(TH_MAX, fmax(TH_MIN, cs.th)));
     REAL(d, tibia_w) = cs.w;
     REAL(d, motor_i) = x[4];
     REAL(d, barrel_J_attached) = d->p.stuck ? REAL(d, J_crank) + REAL(d, J_tibial) / (r * r) : 0.0;

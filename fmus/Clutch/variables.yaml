@@ -26,7 +26,7 @@ variables:
      min: 0.01, max: 10.0, description: "Nominal (max. continuous) current of the flat motor; the 115 N.m holding torque refers to it",
      source: "Maxon 339282 line 6 (0.849 A); seed 003 section III.B (115 N.m at the rated nominal current)"}
   - {name: motor.i_max, vr: 3, type: Real, causality: parameter, variability: fixed, unit: A, start: 5.38,
-     min: 0.01, max: 20.0, description: "Largest current the driver delivers (|i_cmd| is clipped to it)",
+     min: 0.01, max: 20.0, description: "Largest current the driver delivers; initialization refuses a tau_limit whose holding current i_hold exceeds it",
      source: "Maxon 339282 line 8 (starting current 5.38 A at 36 V)"}
   - {name: motor.R, vr: 4, type: Real, causality: parameter, variability: fixed, unit: Ohm, start: 6.69,
      min: 0.01, max: 1000.0, description: "Terminal resistance phase to phase",
@@ -41,7 +41,7 @@ variables:
      min: 0.0, max: 1.0e-2, description: "Viscous friction of motor and screw at the rotor",
      source: "Maxon 339282: no-load current 55.4 mA x k_t = 3.9 mN.m at the no-load speed 4760 rpm (498 rad/s), taken as viscous"}
   - {name: motor.tau_current, vr: 8, type: Real, causality: parameter, variability: fixed, unit: s, start: 2.0e-4,
-     min: 1.0e-5, max: 0.1, description: "Time constant of the driver's current loop (i follows i_cmd) while the power is on",
+     min: 1.0e-5, max: 0.1, description: "Time constant of the driver's current loop (i follows the setpoint engage x i_hold) while the power is on",
      source: "assumption: digital servo amplifier current loop of about 800 Hz bandwidth (1 / (2 pi 800 Hz) = 0.2 ms)"}
   - {name: screw.pitch, vr: 9, type: Real, causality: parameter, variability: fixed, unit: m, start: 1.5e-3,
      min: 1.0e-4, max: 0.02, description: "Lead of the ball screw that moves the pressure plate",
@@ -171,9 +171,15 @@ variables:
      min: 0.1, max: 24.0, description: "Supply of the Hall sensor; the output saturates at 0 and at this value",
      source: "assumption: 5 V sensor supply"}
 
+  # ---- torque limit (the driver's current setpoint follows from it, README eq. 7)
+  - {name: tau_limit, vr: 48, type: Real, causality: parameter, variability: fixed, unit: N.m, start: 80.0,
+     min: 1.0, max: 500.0,
+     description: "Static (break-away) torque of the disc stack at full engagement (engage = 1); the driver's holding current i_hold is computed from it",
+     source: "seed 003 sections II.B and III.B: torque limited to 80 N.m by the clutch (the strain-gauge full scale of III.D)"}
+
   # ---- initial state
   - {name: init_engaged, vr: 47, type: Boolean, causality: parameter, variability: fixed, start: false,
-     description: "Start with the plate and the current at the static equilibrium of the start i_cmd (and stuck if the cuff is relaxed) instead of retracted and idle",
+     description: "Start with the plate and the current at the static equilibrium of the start engage (and stuck if the cuff is relaxed) instead of retracted and idle",
      source: "user choice"}
 
   # ---- inputs
@@ -187,8 +193,8 @@ variables:
      description: "Knee angular velocity (Leg.knee.w); knee.phi is extrapolated with it inside a step"}
   - {name: knee.a, vr: 106, type: Real, causality: input, variability: continuous, unit: rad/s2, start: 0.0,
      description: "Knee angular acceleration (Leg.knee.a), optional: with it knee.phi and knee.w are extrapolated to second order inside a step; 0 = first order"}
-  - {name: i_cmd, vr: 104, type: Real, causality: input, variability: continuous, unit: A, start: 0.0, required: true,
-     min: -20.0, max: 20.0, description: "Current command to the flat motor (+ closes the plate); clipped to +-motor.i_max"}
+  - {name: engage, vr: 107, type: Real, causality: input, variability: continuous, unit: "1", start: 0.0, required: true,
+     min: 0.0, max: 1.0, description: "Engagement command: the driver sets the flat-motor current to engage x i_hold (1 = hold tau_limit, 0 = open); clipped to [0, 1], so the stack never holds more than tau_limit at rest"}
   - {name: power_ok, vr: 105, type: Boolean, causality: input, variability: discrete, start: true,
      description: "Controller and power alive; false: the current decays with L/R and the return spring opens the clutch"}
 
@@ -231,6 +237,9 @@ variables:
   - {name: barrel.J_attached, vr: 135, type: Real, causality: output, variability: continuous, unit: kg.m2,
      description: "Crank-side inertia referred to the barrel while stuck (J_crank + J_tibial / ratio^2), 0 while slipping: for the barrel's integrator",
      depends_on: [barrel.phi]}
+  - {name: fourbar.pin_distance, vr: 137, type: Real, causality: output, variability: continuous, unit: m,
+     description: "Distance between the four-bar's frontal pins B (femoral) and C (tibial) at the tibial-link angle: the length the knee-angle string potentiometer measures (seed 003 III.D, Fig. 6b; to Sensors.stringpot.length)",
+     depends_on: [barrel.phi]}
   - {name: switch_count, vr: 136, type: Integer, causality: output, variability: discrete,
      description: "Number of stick/slip transitions since initialization (counts substep-level switches too)"}
 
@@ -249,3 +258,15 @@ variables:
      description: "Current decay time constant after a power loss, motor.L / motor.R"}
   - {name: crank.phi_ref, vr: 166, type: Real, causality: calculatedParameter, variability: fixed, unit: rad,
      description: "Geometric crank-arm direction at full extension (the zero of crank.phi), from the anterior horizontal"}
+  - {name: i_hold, vr: 167, type: Real, causality: calculatedParameter, variability: fixed, unit: A,
+     description: "Motor current whose static plate equilibrium gives the capacity tau_limit (eq. 7 inverted in closed form); the driver's setpoint at engage = 1"}
+  - {name: fourbar.pin_d_extension, vr: 168, type: Real, causality: calculatedParameter, variability: fixed, unit: m,
+     description: "Frontal pin distance at the extension stop (brace.stop_extension): the string pot's zero (README eq. 13)"}
+  - {name: fourbar.pin_d_flexion, vr: 169, type: Real, causality: calculatedParameter, variability: fixed, unit: m,
+     description: "Frontal pin distance at the flexion stop (brace.stop_flexion): the string pot's full scale"}
+  - {name: fourbar.pin_fit_offset, vr: 170, type: Real, causality: calculatedParameter, variability: fixed, unit: m,
+     description: "Least-squares line d = offset + slope x theta of the frontal pin distance over the brace range (uniform weight): its value at theta = 0"}
+  - {name: fourbar.pin_fit_slope, vr: 171, type: Real, causality: calculatedParameter, variability: fixed, unit: m/rad,
+     description: "Slope of that least-squares line"}
+  - {name: fourbar.pin_linearity_error, vr: 172, type: Real, causality: calculatedParameter, variability: fixed, unit: "1",
+     description: "Largest knee-angle error of inverting that line, (d - offset) / slope - theta, over the brace range, as a fraction of the range (seed 003 III.D reports 3.3 %)"}

@@ -97,12 +97,6 @@ static double rate_of(const ModelData *d, int c) {
 
 static const double GYRO_LSB_PER_DPS[4] = {131.0, 65.5, 32.8, 16.4}; /* MPU6050 section 6.1 */
 
-/* Pin distance of the string pot (README eq. 6): d0 + stroke (x + beta x^2)/(1 + beta), x = theta/range. */
-static double pot_distance(const ModelData *d, double theta) {
-    double x = theta / REAL(d, stringpot_range), beta = REAL(d, stringpot_curvature);
-    return REAL(d, stringpot_d0) + REAL(d, stringpot_stroke) * (x + beta * x * x) / (1.0 + beta);
-}
-
 /* ---------------------------------------------------------------- one reading per sensor */
 /* s: time of the sample instant after the step start; the kinematic inputs are extrapolated over
  * it with their derivative inputs (the other inputs are held). first: the reading that stands for
@@ -173,12 +167,12 @@ static void measure_stringpot(ModelData *d, Channel *ch, double s, int first) {
     if (!first && INT(d, stringpot_fault_stuck)) {
         return;
     }
-    double theta = REAL(d, knee_phi) + s * (REAL(d, knee_w) + 0.5 * s * REAL(d, knee_a));
-    double dist = pot_distance(d, theta) + REAL(d, stringpot_noise) * n + REAL(d, stringpot_fault_bias);
-    /* The spool maps the full stroke onto the full pot range (seed 003 III.D): codes 0 .. 2^N - 1. */
+    (void)s; /* the pin distance (Clutch.fourbar.pin_distance) has no derivative input: held over the step */
+    double dist = REAL(d, stringpot_length) + REAL(d, stringpot_noise) * n + REAL(d, stringpot_fault_bias);
+    /* The spool maps [d_min, d_max] onto the full pot range (seed 003 III.D): codes 0 .. 2^N - 1. */
     double lsb = REAL(d, stringpot_lsb);
-    double code = adc_code(dist - REAL(d, stringpot_d0), lsb, 0.0, ldexp(1.0, INT(d, stringpot_bits)) - 1.0);
-    double d_meas = REAL(d, stringpot_d0) + code * lsb;
+    double code = adc_code(dist - REAL(d, stringpot_d_min), lsb, 0.0, ldexp(1.0, INT(d, stringpot_bits)) - 1.0);
+    double d_meas = REAL(d, stringpot_d_min) + code * lsb;
     ch->meas.count = (int)code;
     ch->meas.v[1] = d_meas;
     /* Linear inversion with the least-squares line (README eq. 7). */
@@ -250,6 +244,8 @@ fmi2Status model_initialize(ModelInstance *m, int reset_states) {
     REAL(d, imu_acc_sigma) = sqrt(REAL(d, imu_acc_noise_psd) * 0.5 * rate);
     double tau = REAL(d, imu_tilt_tau), alpha = tau / (tau + T);
     REAL(d, imu_alpha) = alpha;
+    /* README eq. 3: the IMU's distance from the hip, anatomy (the Leg's thigh) minus placement. */
+    REAL(d, imu_r_imu) = REAL(d, imu_thigh_length) - REAL(d, imu_knee_distance);
     /* README eq. 9: stationary tilt error of the filter driven by white gyro and accelerometer
      * noise (quantization as uniform noise of variance lsb^2/12). */
     double lg = REAL(d, imu_gyro_lsb), la = REAL(d, imu_acc_lsb), g = REAL(d, imu_g);
@@ -258,12 +254,16 @@ fmi2Status model_initialize(ModelInstance *m, int reset_states) {
     REAL(d, imu_tilt_sigma) =
         sqrt((alpha * alpha * T * T * var_g + (1.0 - alpha) * (1.0 - alpha) * var_tilt_acc) / (1.0 - alpha * alpha));
 
-    /* String pot: curvature from the linearity error, least-squares line (README eq. 6-7). */
-    double e = REAL(d, stringpot_linearity_error), stroke = REAL(d, stringpot_stroke);
-    REAL(d, stringpot_curvature) = 6.0 * e / (1.0 - 6.0 * e);
-    REAL(d, stringpot_fit_slope) = stroke / REAL(d, stringpot_range);
-    REAL(d, stringpot_fit_offset) = REAL(d, stringpot_d0) - e * stroke;
-    REAL(d, stringpot_lsb) = stroke / (ldexp(1.0, INT(d, stringpot_bits)) - 1.0);
+    /* String pot: ADC step over the spool's range (README eq. 6); the curve is the Clutch's four-bar. */
+    double pot_span = REAL(d, stringpot_d_max) - REAL(d, stringpot_d_min);
+    REAL(d, stringpot_lsb) = pot_span / (ldexp(1.0, INT(d, stringpot_bits)) - 1.0);
+    if (!(REAL(d, stringpot_d_max) > REAL(d, stringpot_d_min)) || REAL(d, stringpot_fit_slope) == 0.0) {
+        fmu_log(m, LOG_STATUS_ERROR, fmi2Error,
+                "Sensors: the string pot needs stringpot.d_max > stringpot.d_min (%g, %g m) and a nonzero "
+                "stringpot.fit_slope (%g m/rad).",
+                REAL(d, stringpot_d_max), REAL(d, stringpot_d_min), REAL(d, stringpot_fit_slope));
+        return fmi2Error;
+    }
 
     /* Bridge: sensitivity from the full-scale design point of seed 003 III.D. */
     double G = REAL(d, bridge_gain), vex = REAL(d, bridge_excitation);
@@ -272,6 +272,12 @@ fmi2Status model_initialize(ModelInstance *m, int reset_states) {
     REAL(d, bridge_sigma_v) = G * sqrt(REAL(d, bridge_noise_psd) * 0.5 * REAL(d, bridge_rate));
     REAL(d, bridge_lsb) = 2.0 * REAL(d, bridge_adc_range) / ldexp(1.0, INT(d, bridge_adc_bits));
 
+    if (REAL(d, imu_r_imu) < 0.0) {
+        fmu_log(m, LOG_STATUS_ERROR, fmi2Error,
+                "Sensors: imu.knee_distance %g m puts the IMU above the hip of a %g m thigh (imu.thigh_length).",
+                REAL(d, imu_knee_distance), REAL(d, imu_thigh_length));
+        return fmi2Error;
+    }
     if (REAL(d, bridge_full_scale_voltage) > REAL(d, bridge_v_supply)) {
         fmu_log(m, LOG_STATUS_WARNING, fmi2Warning,
                 "Sensors: bridge.full_scale_voltage %g V exceeds bridge.v_supply %g V: the amplifier "

@@ -38,12 +38,15 @@ variables:
   - {name: imu.rate, vr: 20, type: Real, causality: parameter, variability: fixed, unit: Hz, start: 1000.0,
      min: 1.0, max: 8000.0, description: "Sample rate of the IMU (gyroscope, accelerometer and tilt filter)",
      source: "seed 001 section 2.2.2, Fig. 9 (1 kHz data collection); MPU6050 section 6.2: accelerometer output rate up to 1 kHz"}
-  - {name: imu.r_imu, vr: 21, type: Real, causality: parameter, variability: fixed, unit: m, start: 0.35,
-     min: 0.0, max: 1.0, description: "Distance of the IMU from the hip along the thigh",
-     source: "seed 001 section 2.2.3: the IMU sits on top of the knee part, i.e. at the distal thigh; assumption: 0.35 m, about 85 % of the thigh length 0.245 H = 0.42 m (Winter Fig. 4.1, H = 1.725 m)"}
+  - {name: imu.thigh_length, vr: 31, type: Real, causality: parameter, variability: fixed, unit: m, start: 0.422625,
+     min: 0.1, max: 1.0, description: "Hip-to-knee length of the thigh that carries the IMU (anatomy: the Leg's value)",
+     source: "Leg.thigh_length: scenarios bind it {from: <leg>.thigh_length}; the start value is the Leg's at its defaults (0.245 x 1.725 m, Winter Fig. 4.1) for a Sensors FMU used alone"}
+  - {name: imu.knee_distance, vr: 32, type: Real, causality: parameter, variability: fixed, unit: m, start: 0.072625,
+     min: 0.0, max: 1.0, description: "Mounting position of the IMU: distance above the knee axis along the thigh (placement); the IMU sits imu.r_imu = imu.thigh_length - imu.knee_distance from the hip",
+     source: "seed 001 section 2.2.3: the MPU6050 is mounted on top of the prosthesis's knee part; assumption: 72.6 mm above the knee axis (keeps the former 0.35 m from the hip at the default thigh)"}
   - {name: imu.g, vr: 22, type: Real, causality: parameter, variability: fixed, unit: m/s2, start: 9.80665,
-     min: 0.0, max: 20.0, description: "Gravitational acceleration acting on the IMU",
-     source: "standard gravity (as Leg.g)"}
+     min: 0.0, max: 20.0, description: "Gravitational acceleration acting on the IMU (the Leg's g)",
+     source: "Leg.g: scenarios bind it {from: <leg>.g}; the start value is the Leg's default (standard gravity) for a Sensors FMU used alone"}
   - {name: imu.gyro_fs_sel, vr: 23, type: Integer, causality: parameter, variability: fixed, start: 1, min: 0, max: 3,
      description: "Gyroscope full-scale code FS_SEL: range +-250*2^FS_SEL deg/s, sensitivity 131 / 65.5 / 32.8 / 16.4 LSB/(deg/s)",
      source: "MPU6050 section 6.1; default +-500 deg/s is an assumption: thigh angular velocity in walking peaks near 200-250 deg/s"}
@@ -82,20 +85,22 @@ variables:
      source: "assumption: a 12-bit microcontroller ADC (the 84 MHz 32-bit Arduino class controller of seed 001 section 2.2.3 has one); seed 003 III.D: the spool uses the pot's full range"}
   - {name: stringpot.noise, vr: 42, type: Real, causality: parameter, variability: fixed, unit: m, start: 2.0e-05,
      min: 0.0, max: 0.01, description: "Std of the electrical noise of the pot reading per sample, as a string displacement",
-     source: "assumption: ~1 mV rms wiper and ADC noise on a 3.3 V span (3e-4 of full scale) times the 45 mm stroke"}
-  - {name: stringpot.d0, vr: 43, type: Real, causality: parameter, variability: fixed, unit: m, start: 0.035,
-     min: 0.0, max: 1.0, description: "Frontal pin distance at full extension (knee angle 0)",
-     source: "assumption: four-bar links of a knee brace are a few cm long (seed 003 Fig. 3; no dimensions published)"}
-  - {name: stringpot.stroke, vr: 44, type: Real, causality: parameter, variability: fixed, unit: m, start: 0.045,
-     min: 0.001, max: 1.0, description: "Change of the frontal pin distance from 0 to the full-scale knee angle",
-     source: "assumption: same as stringpot.d0"}
-  - {name: stringpot.range, vr: 45, type: Real, causality: parameter, variability: fixed, unit: rad, start: 2.0943951023931953,
-     min: 0.1, max: 3.2, description: "Full-scale knee angle of the measurement (120 deg)",
-     source: "seed 003 section II.B and Table I: knee flexion constrained to 0-120 deg"}
-  - {name: stringpot.linearity_error, vr: 46, type: Real, causality: parameter, variability: fixed, unit: "1", start: 0.033,
-     min: 0.0, max: 0.15,
-     description: "Largest knee-angle error of the linear least-squares inversion, as a fraction of full scale; sets the curvature of the pin-distance curve",
-     source: "seed 003 section III.D: maximum angular error 3.3 % of the full-scale range"}
+     source: "assumption: ~1 mV rms wiper and ADC noise on a 3.3 V span (3e-4 of full scale) times the 56 mm stroke of the brace (17 um), rounded up"}
+  # The curve is the brace four-bar's (Clutch.fmu, README "String potentiometer"): the Clutch publishes the pin
+  # distance as an output and its ends and least-squares line as calculated parameters; a scenario binds the
+  # four parameters below {from: <clutch>.fourbar.pin_...}. Start values: the Clutch's at its defaults.
+  - {name: stringpot.d_min, vr: 47, type: Real, causality: parameter, variability: fixed, unit: m, start: 0.02202450500661656,
+     min: 0.0, max: 1.0, description: "Pin distance at the bottom ADC code (the spool maps [d_min, d_max] onto the full pot range)",
+     source: "Clutch.fourbar.pin_d_extension (the brace's extension stop); seed 003 III.D: the spool uses the pot's full range"}
+  - {name: stringpot.d_max, vr: 48, type: Real, causality: parameter, variability: fixed, unit: m, start: 0.0783166808679222,
+     min: 0.0, max: 1.0, description: "Pin distance at the top ADC code",
+     source: "Clutch.fourbar.pin_d_flexion (the brace's 120 deg flexion stop); seed 003 III.D"}
+  - {name: stringpot.fit_offset, vr: 49, type: Real, causality: parameter, variability: fixed, unit: m, start: 0.020162906161622616,
+     min: -1.0, max: 1.0, description: "Offset a of the calibration line d = a + b theta that the reading is inverted with",
+     source: "Clutch.fourbar.pin_fit_offset: the first-order least-squares fit of the analytic pin distance over the brace range (seed 003 III.D, Fig. 6b)"}
+  - {name: stringpot.fit_slope, vr: 50, type: Real, causality: parameter, variability: fixed, unit: m/rad, start: 0.028330877321545597,
+     min: -1.0, max: 1.0, description: "Slope b of the calibration line (nonzero)",
+     source: "Clutch.fourbar.pin_fit_slope (seed 003 III.D, Fig. 6b)"}
 
   # ---------------------------------------------------------------- 4. strain-gauge full bridge on the crank arm (seed 003)
   - {name: bridge.rate, vr: 60, type: Real, causality: parameter, variability: fixed, unit: Hz, start: 1000.0,
@@ -138,6 +143,8 @@ variables:
      description: "True thigh angular velocity"}
   - {name: thigh.a, vr: 105, type: Real, causality: input, variability: continuous, unit: rad/s2, start: 0.0, required: true,
      description: "True thigh angular acceleration (hip fixed)"}
+  - {name: stringpot.length, vr: 107, type: Real, causality: input, variability: continuous, unit: m, start: 0.0,
+     description: "True distance between the brace four-bar's frontal pins (Clutch.fourbar.pin_distance), held over a step; 0 without a brace (reads the bottom code)"}
   - {name: crank.tau, vr: 106, type: Real, causality: input, variability: continuous, unit: N.m, start: 0.0,
      description: "True torque in the crank arm, + = flexion direction on the shank"}
 
@@ -226,14 +233,10 @@ variables:
      description: "Complementary filter weight tau / (tau + T)"}
   - {name: imu.tilt_sigma, vr: 308, type: Real, causality: calculatedParameter, variability: fixed, unit: rad,
      description: "Predicted std of the tilt error at rest from white noise and quantization (README eq. 9)"}
-  - {name: stringpot.curvature, vr: 310, type: Real, causality: calculatedParameter, variability: fixed, unit: "1",
-     description: "Quadratic coefficient beta of the pin-distance curve, 6 e / (1 - 6 e)"}
-  - {name: stringpot.fit_offset, vr: 311, type: Real, causality: calculatedParameter, variability: fixed, unit: m,
-     description: "Offset a of the least-squares line d = a + b theta over 0 .. range"}
-  - {name: stringpot.fit_slope, vr: 312, type: Real, causality: calculatedParameter, variability: fixed, unit: m/rad,
-     description: "Slope b of the least-squares line"}
+  - {name: imu.r_imu, vr: 309, type: Real, causality: calculatedParameter, variability: fixed, unit: m,
+     description: "Distance of the IMU from the hip along the thigh, imu.thigh_length - imu.knee_distance (README eq. 3)"}
   - {name: stringpot.lsb, vr: 313, type: Real, causality: calculatedParameter, variability: fixed, unit: m,
-     description: "Pin-distance quantization step stroke / (2^bits - 1)"}
+     description: "Pin-distance quantization step (d_max - d_min) / (2^bits - 1)"}
   - {name: bridge.sensitivity, vr: 320, type: Real, causality: calculatedParameter, variability: fixed, unit: V/V.N.m,
      description: "Bridge output per excitation volt and N.m: full_scale_voltage / (gain excitation full_scale_torque)"}
   - {name: bridge.scale, vr: 321, type: Real, causality: calculatedParameter, variability: fixed, unit: V/N.m,

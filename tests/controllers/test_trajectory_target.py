@@ -43,7 +43,7 @@ def test_every_parameter_is_documented() -> None:
     for key, spec in TrajectoryKneeTarget.parameters.items():
         assert spec.unit and spec.description and spec.source, key
         assert spec.default is None or spec.min <= spec.default <= spec.max, key  # None: required
-    assert [p.name for p in TrajectoryKneeTarget.inputs] == ["hip.phi", "hip.w"]
+    assert [p.name for p in TrajectoryKneeTarget.inputs] == ["thigh.phi", "thigh.w"]
     assert [p.unit for p in TrajectoryKneeTarget.outputs] == ["rad", "rad/s", "1", "1", "1", "s"]
 
 

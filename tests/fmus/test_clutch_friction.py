@@ -1,5 +1,5 @@
 """Analytic checks of Clutch.fmu's disc stack (fmus/Clutch/README.md eq. 4-7, "Stick and slip"): normal force
-from the motor datasheet, 115 N.m holding torque, the 80 N.m current setting, kinetic/static ratio, chattering,
+from the motor datasheet, 115 N.m holding torque, break-away at tau_limit, kinetic/static ratio, chattering,
 engagement and release after a power loss."""
 
 from __future__ import annotations
@@ -98,9 +98,9 @@ def test_spec_defaults_are_the_ones_the_analysis_uses(clutch_dir: Path) -> None:
 
 def test_normal_force_hall_and_capacity_after_engagement(clutch_dir: Path) -> None:
     """From open, nominal current settles at F_n = k_st (F_s - F0 - k_s g)/(k_s + k_st); x, hall.v, capacity follow."""
-    with clutch(clutch_dir, inputs={"knee.phi": 0.5}) as h:
+    with clutch(clutch_dir, {"tau_limit": TAU_HOLD}, {"knee.phi": 0.5}) as h:
         assert h.get_value("normal_force") == 0.0 and h.get_value("stuck") == 0.0
-        rows = run(h, ["i_cmd"], lambda t: [I_NOM], ["normal_force", "plate.x", "hall.v", "tau_capacity"], 400)
+        rows = run(h, ["engage"], lambda t: [1.0], ["normal_force", "plate.x", "hall.v", "tau_capacity"], 400)
         fn, x, hall, cap = rows[-1]
         r_eff = h.get_value("r_eff")
         fn_nominal = h.get_value("F_n_nominal")
@@ -123,8 +123,8 @@ def test_first_contact_time_of_the_plate(clutch_dir: Path) -> None:
     x_inf = (screw_force(I_NOM) - SPEC["spring.F0"]) / ks
     t_contact = math.acos((x_inf - g) / (x_inf - x_rest)) / math.sqrt(ks / m_eq())
     step = 1e-5
-    with clutch(clutch_dir) as h:
-        rows = run(h, ["i_cmd"], lambda t: [I_NOM], ["normal_force", "hall.v"], 1400, step)
+    with clutch(clutch_dir, {"tau_limit": TAU_HOLD}) as h:
+        rows = run(h, ["engage"], lambda t: [1.0], ["normal_force", "hall.v"], 1400, step)
     assert rows[0, 1] == pytest.approx(SPEC["hall.v0"] + SPEC["hall.gain"] * x_rest, rel=1e-9)
     measured = np.argmax(rows[:, 0] > 0.0) * step
     # later by the 0.2 ms current loop and the screw's viscous friction (0.04 of critical)
@@ -145,7 +145,7 @@ def breakaway(h: FmuHandle, rate: float, n: int) -> np.ndarray:
 
 def test_holding_torque_at_nominal_current(clutch_dir: Path) -> None:
     """Stuck at nominal current, a slowly pushed knee breaks the stack loose at 115 +- 2 N.m."""
-    with clutch(clutch_dir, {"init_engaged": True}, {"i_cmd": I_NOM, "knee.phi": 0.5}) as h:
+    with clutch(clutch_dir, {"init_engaged": True, "tau_limit": TAU_HOLD}, {"engage": 1.0, "knee.phi": 0.5}) as h:
         assert h.get_value("stuck") == 1.0
         rows = breakaway(h, 0.05, 2500)
         switches = h.get_value("switch_count")
@@ -162,7 +162,9 @@ def test_80_nm_setting_sticks_below_and_slips_above(clutch_dir: Path) -> None:
     """At the current of the 80 N.m setting a torque ramp is held up to 80 N.m and slips at 0.8 x 80 above it."""
     i80 = current_for(TAU_LIMIT)
     assert i80 == pytest.approx(0.604, abs=1e-3)  # README eq. 7
-    with clutch(clutch_dir, {"init_engaged": True}, {"i_cmd": i80, "knee.phi": 0.3}) as h:
+    with clutch(clutch_dir, {"init_engaged": True}, {"engage": 1.0, "knee.phi": 0.3}) as h:
+        assert h.get_value("tau_limit") == TAU_LIMIT  # the default setting
+        assert h.get_value("i_hold") == pytest.approx(i80, rel=1e-12)
         assert h.get_value("tau_capacity") == pytest.approx(TAU_LIMIT, rel=1e-9)
         rows = breakaway(h, 0.05, 2500)
         switches = h.get_value("switch_count")
@@ -177,10 +179,38 @@ def test_80_nm_setting_sticks_below_and_slips_above(clutch_dir: Path) -> None:
     assert switches == 1.0
 
 
+@pytest.mark.parametrize("tau_limit", [20.0, 50.0, 80.0, 115.0, 200.0])
+def test_breakaway_torque_is_the_tau_limit_parameter(clutch_dir: Path, tau_limit: float) -> None:
+    """For any tau_limit the holding current is the closed-form current_for(tau_limit) (the capacity is affine
+    in i through i_engage and (i_nom, 115 N.m)), and a slowly pushed knee breaks the stack loose at tau_limit."""
+    with clutch(clutch_dir, {"init_engaged": True, "tau_limit": tau_limit}, {"engage": 1.0, "knee.phi": 0.3}) as h:
+        assert h.get_value("i_hold") == pytest.approx(current_for(tau_limit), rel=1e-12)
+        assert h.get_value("motor.i") == pytest.approx(current_for(tau_limit), rel=1e-12)
+        assert h.get_value("tau_capacity") == pytest.approx(tau_limit, rel=1e-9)
+        rate = 0.05 * tau_limit / TAU_LIMIT  # the same number of steps up to the limit for every setting
+        rows = breakaway(h, rate, 2500)
+    tau, stuck = np.abs(rows[:, 0]), rows[:, 1]
+    first_slip = int(np.argmax(stuck < 0.5))
+    assert first_slip > 0 and np.all(stuck[:first_slip] == 1.0)
+    hold = float(np.max(tau[:first_slip]))
+    # the torque grows by at most 0.06 N.m x tau_limit / 80 per 1 ms step at this push rate
+    assert tau_limit - 0.1 * tau_limit / TAU_LIMIT < hold <= tau_limit
+
+
+def test_engage_is_a_fraction_of_the_holding_current(clutch_dir: Path) -> None:
+    """engage scales the current setpoint (0.5 -> i_hold / 2); engage > 1 (more than tau_limit) is refused."""
+    with clutch(clutch_dir, {"init_engaged": True}, {"engage": 0.5, "knee.phi": 0.3}) as h:
+        i_hold = h.get_value("i_hold")
+        assert h.get_value("motor.i") == pytest.approx(0.5 * i_hold, rel=1e-12)
+        expected = TAU_HOLD * (0.5 * i_hold - i_engage()) / (I_NOM - i_engage())  # affine capacity, eq. 7
+        assert h.get_value("tau_capacity") == pytest.approx(expected, rel=1e-9)
+        with pytest.raises(FmuError, match=r"outside \[0, 1\]"):  # no command can ask for more than tau_limit
+            h.set_values({"engage": 1.5})
+
+
 def test_kinetic_torque_in_a_steady_slip_without_chattering(clutch_dir: Path) -> None:
     """Barrel driven at 2 rad/s against a held knee: one break-away, then tau = mu_k/mu_s tau_s (1 %), slip.w = -2."""
-    i80 = current_for(TAU_LIMIT)
-    with clutch(clutch_dir, {"init_engaged": True}, {"i_cmd": i80, "knee.phi": 0.5}) as h:
+    with clutch(clutch_dir, {"init_engaged": True}, {"engage": 1.0, "knee.phi": 0.5}) as h:
         rows = run(
             h,
             ["barrel.phi", "barrel.w"],
@@ -201,8 +231,7 @@ def test_kinetic_torque_in_a_steady_slip_without_chattering(clutch_dir: Path) ->
 
 def test_steady_stick_with_a_moving_barrel_never_toggles(clutch_dir: Path) -> None:
     """Barrel turning at 1 rad/s, shank following the tibial link with a 0.04 rad cuff offset: stuck throughout."""
-    i80 = current_for(TAU_LIMIT)
-    with clutch(clutch_dir, {"init_engaged": True}, {"i_cmd": i80, "knee.phi": 0.2}) as h:
+    with clutch(clutch_dir, {"init_engaged": True}, {"engage": 1.0, "knee.phi": 0.2}) as h:
         u = h.buffer(["barrel.phi", "barrel.w", "knee.phi", "knee.w"])
         out = h.buffer(["tibia.phi", "tibia.w", "stuck", "tau_clutch", "slip.w"])
         tib, tib_w = 0.2, 0.0
@@ -259,7 +288,7 @@ def test_release_after_power_loss_matches_the_closed_form(clutch_dir: Path) -> N
     t_release = release_time_closed_form()
     assert t_release == pytest.approx(9.18e-3, abs=0.02e-3)
     step = 1e-5
-    with clutch(clutch_dir, {"init_engaged": True}, {"i_cmd": I_NOM, "knee.phi": 0.55}) as h:
+    with clutch(clutch_dir, {"init_engaged": True, "tau_limit": TAU_HOLD}, {"engage": 1.0, "knee.phi": 0.55}) as h:
         assert h.get_value("t_release_current") == pytest.approx(SPEC["motor.L"] / R_MOTOR, rel=1e-12)
         # a cuff load of 30 N.m at the knee (36 N.m at the crank) is held when the power fails at t = 0
         h.set_values({"knee.phi": 0.58, "power_ok": False})
@@ -287,10 +316,10 @@ def test_release_after_power_loss_matches_the_closed_form(clutch_dir: Path) -> N
 
 def test_release_is_within_the_documented_time_at_1ms(clutch_dir: Path) -> None:
     """At 1 ms communication steps the normal force is zero at the documented 10 ms after the failure."""
-    with clutch(clutch_dir, {"init_engaged": True}, {"i_cmd": I_NOM, "knee.phi": 0.5}) as h:
+    with clutch(clutch_dir, {"init_engaged": True, "tau_limit": TAU_HOLD}, {"engage": 1.0, "knee.phi": 0.5}) as h:
         assert h.get_value("normal_force") == pytest.approx(static_normal_force(I_NOM), rel=1e-9)
         h.set_values({"power_ok": False})
-        rows = run(h, ["i_cmd"], lambda t: [I_NOM], ["normal_force", "tau_capacity", "plate.x"], 200)
+        rows = run(h, ["engage"], lambda t: [1.0], ["normal_force", "tau_capacity", "plate.x"], 200)
     k_doc = round(RELEASE_TIME_DOCUMENTED / H)
     assert rows[k_doc - 2, 0] > 0.0  # still some force 8 ms after the failure: the bound is not loose
     assert np.all(rows[k_doc:, 0] == 0.0) and np.all(rows[k_doc:, 1] == 0.0)
@@ -299,10 +328,15 @@ def test_release_is_within_the_documented_time_at_1ms(clutch_dir: Path) -> None:
 
 @pytest.mark.parametrize(
     ("params", "message"),
-    [({"mu_s": 0.02}, "effective friction radius"), ({"spring.F0": 300.0}, "does not overcome")],
+    [
+        ({"mu_s": 0.02}, "effective friction radius"),
+        ({"spring.F0": 300.0}, "does not overcome"),
+        ({"tau_limit": 500.0, "motor.i_max": 2.0}, "more than the driver"),
+    ],
 )
 def test_inconsistent_parameters_are_refused(clutch_dir: Path, params: Mapping[str, Value], message: str) -> None:
-    """A parameter set that needs an implausible r_eff, or cannot close the stack, fails initialization."""
+    """A parameter set that needs an implausible r_eff, cannot close the stack or needs more current than the
+    driver has for tau_limit fails initialization."""
     with FmuHandle(fmu_path("Clutch"), "bad", unzip_dir=clutch_dir) as h:
         h.set_values(params)
         with pytest.raises(FmuError, match=message):

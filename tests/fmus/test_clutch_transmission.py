@@ -60,7 +60,9 @@ def ratio(theta: float, e: float = 1e-6) -> float:
 @pytest.mark.parametrize("theta", [0.0, 0.3, 0.8, 1.2, 1.7, 2.09])
 def test_kinematics_both_ways_match_the_reference_geometry(clutch_dir: Path, theta: float) -> None:
     """crank.phi and ratio equal the reference four-bar/pin-slider; stuck, the inverse map returns the knee angle."""
-    with clutch(clutch_dir, {"init_engaged": True}, {"knee.phi": theta, "i_cmd": 0.849, "barrel.phi": 0.1}) as h:
+    with clutch(
+        clutch_dir, {"init_engaged": True, "tau_limit": 115.0}, {"knee.phi": theta, "engage": 1.0, "barrel.phi": 0.1}
+    ) as h:
         assert h.get_value("crank.phi_ref") == pytest.approx(crank_direction(0.0), abs=1e-12)
         assert h.get_value("stuck") == 1.0
         crank, r, tibia = h.get_value("crank.phi"), h.get_value("ratio"), h.get_value("tibia.phi")
@@ -98,7 +100,7 @@ def test_shaft_to_knee_ratio_is_50_to_1_within_3_percent(clutch_dir: Path) -> No
 
 def test_virtual_work_through_the_stuck_transmission(clutch_dir: Path) -> None:
     """Barrel held, knee pushed: knee.tau = ratio x tau_clutch (power balance) and the barrel gets -tau_clutch."""
-    with clutch(clutch_dir, {"init_engaged": True}, {"i_cmd": 0.849, "knee.phi": 0.9}) as h:
+    with clutch(clutch_dir, {"init_engaged": True, "tau_limit": 115.0}, {"engage": 1.0, "knee.phi": 0.9}) as h:
         rows = run(
             h,
             ["knee.phi", "knee.w"],
@@ -116,7 +118,7 @@ def test_virtual_work_through_the_stuck_transmission(clutch_dir: Path) -> None:
 
 def test_stuck_crank_turns_with_the_barrel(clutch_dir: Path) -> None:
     """Stuck and driven at 2 rad/s by the barrel: crank.w = 2, tibia.w = 2 / ratio, slip.w = 0, offset kept."""
-    with clutch(clutch_dir, {"init_engaged": True}, {"i_cmd": 0.849, "knee.phi": 0.4}) as h:
+    with clutch(clutch_dir, {"init_engaged": True, "tau_limit": 115.0}, {"engage": 1.0, "knee.phi": 0.4}) as h:
         u = h.buffer(["barrel.phi", "barrel.w", "knee.phi", "knee.w"])
         out = h.buffer(["crank.phi", "crank.w", "tibia.phi", "tibia.w", "ratio", "slip.w", "stuck"])
         tib, tib_w, rows = 0.4, 0.0, []
@@ -166,7 +168,7 @@ def test_cuff_coupling_to_the_leg_is_stable_and_accurate_at_1ms(clutch_dir: Path
     def oscillation(step: float) -> tuple[float, float, float, float]:
         with (
             FmuHandle(leg_fmu, "leg", unzip_dir=leg_dir) as leg,
-            clutch(clutch_dir, {"init_engaged": True}, {"i_cmd": 0.849, "knee.phi": 0.5}) as c,
+            clutch(clutch_dir, {"init_engaged": True, "tau_limit": 115.0}, {"engage": 1.0, "knee.phi": 0.5}) as c,
         ):
             leg.set_values({"mode": "human", "g": 0.0, "init_from_reference": False, "phi_start": 0.55})
             leg.initialize(0.0)

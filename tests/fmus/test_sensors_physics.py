@@ -1,7 +1,7 @@
 """Measurement physics of Sensors.fmu (fmus/Sensors/README.md) against hand-derived values: encoder
 quantization, IMU specific force, range and noise from the MPU6050 datasheet, bias random walk, the
-complementary tilt filter (fixed point, noise, tracking bound), the string pot's 3.3 % linearization error
-(seed 003 III.D) and the strain-gauge bridge scaling and saturation."""
+complementary tilt filter (fixed point, noise, tracking bound), the string pot's ADC (its curve is the Clutch's
+four-bar: test_stringpot_fourbar.py) and the strain-gauge bridge scaling and saturation."""
 
 from __future__ import annotations
 
@@ -13,8 +13,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 from fmu_support import built_fmu
+from fourbar_support import RANGE, pin_distances
 
-from plants.fmu import FmuHandle
+from plants.fmu import FmuError, FmuHandle
 
 H = 1e-3
 RATE = 1000.0  # every sensor's default sample rate, Hz
@@ -27,11 +28,14 @@ ACC_DENSITY = 400e-6 * G0  # accelerometer noise PSD 400 ug/sqrt(Hz), m/s2/sqrt(
 GYRO_LSB = {0: DEG / 131.0, 1: DEG / 65.5, 2: DEG / 32.8, 3: DEG / 16.4}  # rad/s per LSB per FS_SEL
 ACC_LSB = {afs: G0 / (16384.0 / 2**afs) for afs in range(4)}  # m/s2 per LSB per AFS_SEL
 # Defaults documented in the README (assumptions with their reasoning there).
-R_IMU = 0.35
+R_IMU = 0.35  # imu.thigh_length 0.422625 m (the Leg default 0.245 x 1.725 m) - imu.knee_distance 0.072625 m
 TAU = 0.5
 BRIDGE_DENSITY = 20e-9  # input-referred, V/sqrt(Hz)
 GAIN, V_EX, TAU_FS, V_FS, V_SUPPLY = 1000.0, 6.0, 80.0, 5.0, 6.0  # seed 003 III.D (+ the +-6 V rail)
-POT_NOISE, POT_D0, POT_STROKE, POT_RANGE = 2e-5, 0.035, 0.045, 120.0 * DEG
+POT_NOISE = 2e-5
+# the spool maps the brace's frontal pin distance at its two stops onto the 12-bit range (seed 003 III.D)
+POT_ENDS = pin_distances(np.linspace(0.0, RANGE, 121))[[0, -1]]
+POT_LSB = float(POT_ENDS[1] - POT_ENDS[0]) / 4095
 QUIET: dict[str, Value] = {
     "encoder.noise": 0.0,
     "imu.gyro_noise_psd": 0.0,
@@ -116,6 +120,23 @@ def test_imu_reads_the_specific_force_of_a_thigh_about_a_fixed_hip(fmu: Path) ->
     np.testing.assert_allclose(out[:, 2], quantized(G0 * np.sin(phi) + R_IMU * a, ACC_LSB[1]), rtol=0, atol=1e-12)
 
 
+def test_imu_distance_is_the_leg_thigh_minus_the_mounting_distance_above_the_knee(fmu: Path) -> None:
+    """A taller wearer (the Leg's thigh 0.5 m, g 9.81) with the IMU 0.1 m above the knee: r = 0.4 m in eq. 4;
+    a mounting distance longer than the thigh is refused."""
+    params = {**QUIET, "imu.thigh_length": 0.5, "imu.knee_distance": 0.1, "imu.g": 9.81}
+    kin = np.array([[0.3, 2.0, 10.0], [-0.2, -3.0, -20.0]])
+    with sensors(fmu, params) as h:
+        assert h.get_value("imu.r_imu") == pytest.approx(0.4, rel=1e-15)
+        out = sweep(h, ["thigh.phi", "thigh.w", "thigh.a"], kin, ["imu.acc_x", "imu.acc_y"])
+    phi, w, a = kin.T
+    np.testing.assert_allclose(out[:, 0], quantized(9.81 * np.cos(phi) + 0.4 * w**2, ACC_LSB[1]), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(out[:, 1], quantized(9.81 * np.sin(phi) + 0.4 * a, ACC_LSB[1]), rtol=0, atol=1e-12)
+    with FmuHandle(fmu, "bad") as h:
+        h.set_values({"imu.thigh_length": 0.3, "imu.knee_distance": 0.35})
+        with pytest.raises(FmuError, match="above the hip"):
+            h.initialize(0.0)
+
+
 @pytest.mark.parametrize("sel", [0, 1, 2, 3])
 def test_imu_ranges_saturate_at_the_datasheet_full_scale(fmu: Path, sel: int) -> None:
     """FS_SEL / AFS_SEL = sel clip at 32767 LSB: about 250 * 2^sel deg/s and 2 * 2^sel g."""
@@ -134,7 +155,7 @@ def test_imu_ranges_saturate_at_the_datasheet_full_scale(fmu: Path, sel: int) ->
 # ---------------------------------------------------------------- noise over 1e5 samples
 
 N_NOISE = 100_000
-STILL = {"thigh.phi": 0.3, "thigh.w": 0.4, "knee.phi": 1.0, "crank.tau": 25.0}
+STILL = {"thigh.phi": 0.3, "thigh.w": 0.4, "knee.phi": 1.0, "crank.tau": 25.0, "stringpot.length": 0.05}
 NOISE_OUTPUTS = ("imu.gyro", "imu.acc_x", "imu.acc_y", "imu.tilt", "bridge.v", "stringpot.d")
 
 
@@ -159,7 +180,7 @@ def noise_case(name: str) -> tuple[float, float, float]:
         "imu.acc_x": (G0 * math.cos(phi) + R_IMU * w**2, ACC_DENSITY * nyquist, ACC_LSB[1]),
         "imu.acc_y": (G0 * math.sin(phi), ACC_DENSITY * nyquist, ACC_LSB[1]),
         "bridge.v": (STILL["crank.tau"] * V_FS / TAU_FS, GAIN * BRIDGE_DENSITY * nyquist, 0.0),
-        "stringpot.d": (math.nan, POT_NOISE, POT_STROKE / 4095),
+        "stringpot.d": (STILL["stringpot.length"], POT_NOISE, POT_LSB),
     }[name]
 
 
@@ -253,7 +274,9 @@ def test_tilt_tracks_a_slow_sinusoid_within_the_derived_bound(fmu: Path, r_imu: 
     A, W, T = 0.4, 2.0 * math.pi * 0.25, 1.0 / RATE
     t = np.arange(14000) * H
     kin = np.column_stack([A * np.sin(W * t), A * W * np.cos(W * t), -A * W**2 * np.sin(W * t)])
-    with sensors(fmu, {"seed": 9, "imu.r_imu": r_imu, "thigh.w": A * W}) as h:
+    placement = {"imu.thigh_length": 0.45, "imu.knee_distance": 0.45 - r_imu}  # r = thigh - knee distance
+    with sensors(fmu, {"seed": 9, **placement, "thigh.w": A * W}) as h:
+        assert h.get_value("imu.r_imu") == pytest.approx(r_imu, abs=1e-15)
         sigma_e = h.get_value("imu.tilt_sigma")
         tilt = sweep(h, ["thigh.phi", "thigh.w", "thigh.a"], kin, ["imu.tilt"])[:, 0]
     # Independent noise figure, README eq. 9 (white parts only, quantization is bounded separately).
@@ -280,39 +303,21 @@ def test_tilt_tracks_a_slow_sinusoid_within_the_derived_bound(fmu: Path, r_imu: 
 # ---------------------------------------------------------------- 3. string potentiometer
 
 
-def test_stringpot_linear_inversion_errs_3_3_percent_of_full_scale(fmu: Path) -> None:
-    """Noise off, 24 bits: inverting d(theta) by its least-squares line errs at most 3.3 % of 120 deg (+-0.1 %)."""
-    theta = np.linspace(0.0, POT_RANGE, 2401)
-    with sensors(fmu, {**QUIET, "stringpot.bits": 24}) as h:
-        slope, offset = h.get_value("stringpot.fit_slope"), h.get_value("stringpot.fit_offset")
-        out = sweep(h, ["knee.phi"], theta[:, None], ["stringpot.phi", "stringpot.d"])
-    phi_est, d = out.T
-    # The pin distance is smooth, monotone, slightly convex and spans the stroke.
-    assert d[0] == pytest.approx(POT_D0, abs=1e-9) and d[-1] == pytest.approx(POT_D0 + POT_STROKE, abs=1e-9)
-    assert np.all(np.diff(d) > 0.0) and np.all(np.diff(d, 2) > -1e-8)
-    # An independent least-squares fit of the FMU's own d(theta) on the uniform grid.
-    b_fit, a_fit = np.polyfit(theta, d, 1)
-    assert b_fit == pytest.approx(slope, rel=1e-3) and a_fit == pytest.approx(offset, rel=1e-3)
-    error = np.abs((d - a_fit) / b_fit - theta).max() / POT_RANGE
-    error_fmu = np.abs(phi_est - theta).max() / POT_RANGE
-    print(f"string pot: max linearization error {error_fmu:.5f} of full scale (own fit {error:.5f})")
-    assert error_fmu == pytest.approx(0.033, abs=0.001)
-    assert error == pytest.approx(0.033, abs=0.001)
-    # Quadratic residual shape: +e at both ends, -e/2 at mid-range (README eq. 7).
-    signed = (phi_est - theta) / POT_RANGE
-    assert signed[0] == pytest.approx(0.033, abs=1e-4) and signed[-1] == pytest.approx(0.033, abs=1e-4)
-    assert signed[theta.size // 2] == pytest.approx(-0.0165, abs=1e-4)
+# The curve, its line and the 3.1 % linearization error are the brace four-bar's: test_stringpot_fourbar.py.
 
 
-def test_stringpot_adc_resolution(fmu: Path) -> None:
-    """12 bits over the stroke: pin-distance levels 45 mm/4095 apart, angle levels that over the fit slope."""
-    theta = np.linspace(0.5, 0.6, 3001)
-    with sensors(fmu, {**QUIET, "knee.phi": 0.5}) as h:
-        slope = h.get_value("stringpot.fit_slope")
-        out = sweep(h, ["knee.phi"], theta[:, None], ["stringpot.phi", "stringpot.d"])
-    np.testing.assert_allclose(np.diff(np.unique(out[:, 1])), POT_STROKE / 4095, rtol=1e-6)
-    np.testing.assert_allclose(np.diff(np.unique(out[:, 0])), POT_STROKE / 4095 / slope, rtol=1e-6)
-    assert slope == pytest.approx(POT_STROKE / POT_RANGE, rel=1e-12)
+def test_stringpot_reads_the_pin_distance_within_half_a_code(fmu: Path) -> None:
+    """12 bits over [d_min, d_max]: stringpot.d is the nearest code to stringpot.length, clipped at the ends,
+    and stringpot.phi its inversion by the calibration line."""
+    with sensors(fmu, QUIET) as h:
+        d_min, d_max = h.get_value("stringpot.d_min"), h.get_value("stringpot.d_max")
+        a, b, lsb = (h.get_value(n) for n in ("stringpot.fit_offset", "stringpot.fit_slope", "stringpot.lsb"))
+        lengths = np.linspace(d_min - 0.005, d_max + 0.005, 2001)
+        out = sweep(h, ["stringpot.length"], lengths[:, None], ["stringpot.phi", "stringpot.d"])
+    assert lsb == pytest.approx((d_max - d_min) / 4095, rel=1e-12)
+    expected = d_min + np.clip(np.round((lengths - d_min) / lsb), 0, 4095) * lsb
+    np.testing.assert_allclose(out[:, 1], expected, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(out[:, 0], (expected - a) / b, rtol=0, atol=1e-9)
 
 
 # ---------------------------------------------------------------- 4. strain-gauge bridge

@@ -14,6 +14,7 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 from fmu_support import built_fmu
+from fourbar_support import RANGE, pin_distances
 
 from orchestrator import paths
 from plants.fmu import FmuHandle
@@ -24,6 +25,9 @@ DEG = math.pi / 180.0
 Q_ENCODER = 2.0 * math.pi / 4096  # 12-bit absolute encoder, seed 001 section 2.2.3
 GYRO_LSB_FS1 = DEG / 65.5  # MPU6050 section 6.1, FS_SEL = 1 (the default +-500 deg/s)
 BRIDGE_V_PER_NM = 5.0 / 80.0  # seed 003 III.D: +-5 V at +-80 N.m
+# string pot: the spool maps the brace's frontal pin distance at its two stops onto 12 bits (seed 003 III.D)
+POT_ENDS = pin_distances(np.linspace(0.0, RANGE, 121))[[0, -1]]
+POT_LSB = float(POT_ENDS[1] - POT_ENDS[0]) / 4095
 # Every noise source switched off (the quantizers stay).
 QUIET: dict[str, Value] = {
     "encoder.noise": 0.0,
@@ -104,7 +108,7 @@ STEP_CASES = [
     # (output, input, before, after, expected output after the step)
     ("encoder.phi", "knee.phi", 0.0, 1.0, math.floor(1.0 / Q_ENCODER) * Q_ENCODER),
     ("imu.gyro", "thigh.w", 0.0, 1.0, round(1.0 / GYRO_LSB_FS1) * GYRO_LSB_FS1),
-    ("stringpot.d", "knee.phi", 0.0, 2.0943951023931953, 0.035 + 0.045),  # full stroke: the last ADC code
+    ("stringpot.d", "stringpot.length", 0.0, 1.0, float(POT_ENDS[1])),  # beyond the stroke: the last ADC code
     ("bridge.v", "crank.tau", 0.0, 40.0, 40.0 * BRIDGE_V_PER_NM),
 ]
 
@@ -181,7 +185,7 @@ NOISY_OUTPUTS = ("imu.gyro", "imu.acc_x", "imu.acc_y", "imu.tilt", "stringpot.d"
 
 def noisy_run(fmu: Path, params: Mapping[str, Value], steps: int = 2000) -> np.ndarray:
     """All Real outputs over `steps` points with default noise and moderate constant inputs."""
-    inputs = {"knee.phi": 0.7, "thigh.phi": 0.2, "thigh.w": 0.5, "crank.tau": 12.0}
+    inputs = {"knee.phi": 0.7, "thigh.phi": 0.2, "thigh.w": 0.5, "crank.tau": 12.0, "stringpot.length": 0.05}
     with sensors(fmu, {**params, **inputs}) as h:
         out = h.buffer(ALL_REAL_OUTPUTS)
         rows = [h.pull(out).copy()]
@@ -197,7 +201,7 @@ def test_same_seed_identical_different_seed_different(fmu: Path) -> None:
     assert np.array_equal(a, b)
     for name in NOISY_OUTPUTS:
         col = ALL_REAL_OUTPUTS.index(name)
-        # The pot's noise is 1.8 LSB: two independent readings share a code with p = 1/(2 sqrt(pi) 1.8) = 0.16.
+        # The pot's noise is 1.45 LSB: two independent readings share a code with p = 1/(2 sqrt(pi) 1.45) = 0.19.
         assert np.mean(a[:, col] != c[:, col]) > 0.75, name
 
 
@@ -236,7 +240,7 @@ def test_fmu_state_restore_replays_the_noise(fmu: Path) -> None:
 FAULT_CASES: list[tuple[str, tuple[str, ...], Callable[[int], dict[str, Value]]]] = [
     ("encoder", ("encoder.phi",), lambda k: {"knee.phi": 0.3 + 0.01 * k}),
     ("imu", ("imu.gyro", "imu.acc_x", "imu.acc_y", "imu.tilt"), lambda k: {"thigh.phi": 0.2, "thigh.w": 0.1 * k}),
-    ("stringpot", ("stringpot.phi", "stringpot.d"), lambda k: {"knee.phi": 0.3 + 0.01 * k}),
+    ("stringpot", ("stringpot.phi", "stringpot.d"), lambda k: {"stringpot.length": 0.03 + 0.001 * k}),
     ("bridge", ("bridge.v", "bridge.tau"), lambda k: {"crank.tau": 1.0 * k}),
 ]
 FAULT_ON, FAULT_OFF, N_FAULT = 10, 20, 30  # the fault input is true at points 10 .. 19
@@ -323,14 +327,14 @@ def test_bias_step_equals_a_shifted_true_input(
     [
         ("imu.fault_bias_acc_x", 0.5, "imu.acc_x", 9.80665 / 8192),
         ("imu.fault_bias_acc_y", -0.8, "imu.acc_y", 9.80665 / 8192),
-        ("stringpot.fault_bias", 0.002, "stringpot.d", 0.045 / 4095),
+        ("stringpot.fault_bias", 0.002, "stringpot.d", POT_LSB),
     ],
 )
 def test_bias_step_shifts_the_reading_by_the_bias(
     fmu: Path, bias_name: str, bias: float, output: str, lsb: float
 ) -> None:
     """Accelerometer and pot offsets shift the quantized reading by b (within one LSB) from the next sample on."""
-    base = {"knee.phi": 0.8, "thigh.phi": 0.3}
+    base = {"knee.phi": 0.8, "thigh.phi": 0.3, "stringpot.length": 0.05}
     with sensors(fmu, {**QUIET, **base}) as h:
         y = run(h, N_FAULT, [output], lambda k: {bias_name: bias if k >= FAULT_ON else 0.0})[:, 0]
     assert np.all(y[: FAULT_ON + 1] == y[0])

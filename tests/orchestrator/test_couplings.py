@@ -51,7 +51,7 @@ def test_flexshaft_clutch_and_walking_leg_at_1ms(engage_s: float) -> None:
         if not paths.fmu_path(name).is_file():
             pytest.skip(f"{name}.fmu is not built")
     extra = [
-        f"cmd.outputs.i_clutch.start_s={engage_s}",
+        f"cmd.outputs.clutch_engage.start_s={engage_s}",
         f"cmd.outputs.w_drive.start_s={round(engage_s + 0.03, 3)}",
     ]
     error_deg, coarse = _coarse_vs_fine("perturbator_walk.yaml", 5e-5, extra)

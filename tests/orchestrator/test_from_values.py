@@ -55,7 +55,7 @@ def test_pwm_full_scale_reaches_every_controller_and_the_metric(actuator: Path) 
     f = load_scenario(FREQRESP, overrides=["act.pwm_full_scale=180"])
     # constant inputs, from the Actuator's parameter and from the Leg's (the angle the PID holds)
     leg = f.fmus["leg"].parameters["phi_start"]
-    assert f.controllers["pid"].inputs == {"knee.target": leg, "speed_limit": 180.0}
+    assert f.controllers["pid"].inputs == {"knee_target": leg, "speed_limit": 180.0}
     assert f.controllers["inject"].controller.values["limit"] == 180.0
 
 

@@ -51,7 +51,7 @@ connections:
 #: power_ok and derivatives used only to extrapolate inside a step (0 = lower order) keep their start values.
 REQUIRED = {
     "Actuator": {"pwm", "knee.phi", "knee.w", "knee.a"},  # knee.a also sets the mesh torque
-    "Clutch": {"barrel.phi", "barrel.w", "knee.phi", "knee.w", "i_cmd"},  # knee.a: optional extrapolation
+    "Clutch": {"barrel.phi", "barrel.w", "knee.phi", "knee.w", "engage"},  # knee.a: optional extrapolation
     "FlexShaft": {"motor.w_cmd"},  # barrel.tau_load 0 = unloaded barrel
     "Inertia": set(),  # other.phi/w act only through the optional spring (k = b = 0 by default)
     "Leg": {"thigh.phi", "thigh.w", "thigh.a", "ref.phi", "ref.w", "ref.a"},
@@ -94,7 +94,7 @@ def test_smallest_sensors_scenario_lists_its_defaults(tmp_path: Path) -> None:
     inputs = {n: v for n, v in sensors.variables.items() if v.causality == "input"}
     expected = {n: _start(str(v.start), v.type) for n, v in inputs.items() if n not in connected}
     assert set(expected) == set(inputs) - REQUIRED["Sensors"]
-    assert len(expected) == 16  # knee.a, crank.tau and 14 fault inputs
+    assert len(expected) == 17  # knee.a, stringpot.length, crank.tau and 14 fault inputs
     assert sensors.inputs == {n: v for n, v in expected.items() if inputs[n].type == "Real"}
     assert sensors.parameters["encoder.fault_dropout"] is False  # Booleans are set like start values
 
@@ -117,12 +117,12 @@ components:
   clutch:
     kind: fmu
     fmu: Clutch
-    inputs: {i_cmd: 0.3, knee.w: 0.0, knee.phi: 0.2, barrel.w: 0.0, barrel.phi: 0.0}
+    inputs: {engage: 0.3, knee.w: 0.0, knee.phi: 0.2, barrel.w: 0.0, barrel.phi: 0.0}
 """
     scenario = load_scenario(_write(tmp_path, text))
     inputs = scenario.spec.model_dump(mode="json")["components"]["clutch"]["inputs"]
     assert inputs == {
-        "i_cmd": 0.3,
+        "engage": 0.3,
         "knee.w": 0.0,
         "knee.phi": 0.2,
         "barrel.w": 0.0,

@@ -36,7 +36,7 @@ def _knee(result: RunResult) -> tuple[np.ndarray, np.ndarray]:
     leg_ports, leg = result.channels["leg"]
     gait_ports, gait = result.channels["gait"]
     sim = leg[:, [p.name for p in leg_ports].index("knee.phi")]
-    rec = gait[:, [p.name for p in gait_ports].index("knee_phi")]
+    rec = gait[:, [p.name for p in gait_ports].index("knee.phi")]
     return sim, rec
 
 

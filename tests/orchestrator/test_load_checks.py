@@ -174,7 +174,7 @@ def test_misspelt_names_in_connections_metrics_and_fmus(
         edit(data)
         return _error(write_scenario(data)).problem
 
-    first = base_scenario["connections"][0]  # gait.thigh_phi -> leg.thigh.phi
+    first = base_scenario["connections"][0]  # gait.thigh.phi -> leg.thigh.phi
     assert "unknown component 'gaitt' (did you mean gait?)" in problem(
         lambda d: d["connections"].__setitem__(0, first.replace("gait.", "gaitt.", 1))
     )
@@ -201,7 +201,7 @@ def test_summary_stores_undefined_metrics_with_reasons_and_no_nan() -> None:
     scenario = load_scenario(paths.ROOT / "scenarios" / "leg_replay.yaml", ["duration.strides=2"])
     times = np.arange(scenario.n_steps + 1) * scenario.spec.step_s
     gait = scenario.sources["gait"]
-    knee = gait.sample(times)[[p.name for p in GAIT_PORTS].index("knee_phi")]
+    knee = gait.sample(times)[[p.name for p in GAIT_PORTS].index("knee.phi")]
     leg = knee.copy()
     leg[10] = np.nan
     channels = {"gait": (GAIT_PORTS, gait.sample(times).T), "leg": ((Port("knee.phi", "rad"),), leg[:, None])}

@@ -26,7 +26,7 @@ def gait_signals(n_strides: int = 3, toe_off: float = 0.6, peak: float = 0.72) -
         "gait.phase": phase,
         "gait.stride": np.floor(t / STRIDE + 1e-12),
         "gait.stance": (phase < toe_off).astype(float),
-        "gait.knee_phi": knee,
+        "gait.knee.phi": knee,
     }
 
 
@@ -46,9 +46,9 @@ def test_phase_rmse_raw_and_compensated_against_hand_values() -> None:
     phase = sig["gait.phase"]
     # error: +2° everywhere, plus 6° more in swing extension
     error = np.radians(2.0) + np.where(phase > 0.72 + 1e-9, np.radians(6.0), 0.0)
-    sig["leg.knee.phi"] = sig["gait.knee_phi"] + error
+    sig["leg.knee.phi"] = sig["gait.knee.phi"] + error
     metric = GaitPhaseRmseMetric(
-        kind="gait_phase_rmse", name="knee", signal="leg.knee.phi", reference="gait.knee_phi", gait="gait", unit="deg"
+        kind="gait_phase_rmse", name="knee", signal="leg.knee.phi", reference="gait.knee.phi", gait="gait", unit="deg"
     )
     out = gait_phase_rmse(metric, sig["t"], sig, STRIDE).values
     assert set(out) == set(metric_names(metric))
@@ -68,12 +68,12 @@ def test_phase_rmse_raw_and_compensated_against_hand_values() -> None:
 def test_stride_window_excludes_the_first_stride() -> None:
     sig = gait_signals()
     t = sig["t"]
-    sig["leg.knee.phi"] = sig["gait.knee_phi"] + np.where(t < STRIDE, 1.0, 0.0)  # wrong only in stride 0
+    sig["leg.knee.phi"] = sig["gait.knee.phi"] + np.where(t < STRIDE, 1.0, 0.0)  # wrong only in stride 0
     metric = GaitPhaseRmseMetric(
         kind="gait_phase_rmse",
         name="k",
         signal="leg.knee.phi",
-        reference="gait.knee_phi",
+        reference="gait.knee.phi",
         gait="gait",
         strides=(1, 3),
     )
@@ -101,7 +101,7 @@ def _phase_metric(strides: tuple[float, float] | None) -> GaitPhaseRmseMetric:
         kind="gait_phase_rmse",
         name="k",
         signal="leg.knee.phi",
-        reference="gait.knee_phi",
+        reference="gait.knee.phi",
         gait="gait",
         unit="deg",
         strides=strides,
@@ -112,7 +112,7 @@ def test_a_phase_without_samples_is_none_with_a_reason(tmp_path: Path) -> None:
     """A window inside stance (strides 1.1-1.4, toe-off at 0.6): the swing phases are None, not 0 or NaN,
     each with why; stance and overall stay numbers; the phase table leaves those cells empty."""
     sig = gait_signals()
-    sig["leg.knee.phi"] = sig["gait.knee_phi"] + 0.01
+    sig["leg.knee.phi"] = sig["gait.knee.phi"] + 0.01
     metric = _phase_metric((1.1, 1.4))
     out = gait_phase_rmse(metric, sig["t"], sig, STRIDE)
     assert set(out.values) == set(metric_names(metric))
@@ -139,12 +139,12 @@ def test_an_empty_window_is_none_everywhere_and_the_summary_is_strict_json() -> 
     """A window after the end of the run, and a run shorter than a stride: every entry is None with a
     reason, and json.dumps(allow_nan=False) of all of them succeeds (no NaN anywhere)."""
     sig = gait_signals(n_strides=1)  # 0 .. 0.999 s: no complete stride either
-    sig["leg.knee.phi"] = sig["gait.knee_phi"] + 0.01
+    sig["leg.knee.phi"] = sig["gait.knee.phi"] + 0.01
     metrics = [
         _phase_metric((2, 10)),
         SaturationMetric(kind="saturation", name="s", signal="leg.knee.phi", limit=1.0, gait="gait", strides=(2, 10)),
-        RmseMetric(kind="rmse", name="r", signal="leg.knee.phi", reference="gait.knee_phi", strides=(2, 10)),
-        RmseMetric(kind="rmse", name="p", signal="leg.knee.phi", reference="gait.knee_phi", per_stride=True),
+        RmseMetric(kind="rmse", name="r", signal="leg.knee.phi", reference="gait.knee.phi", strides=(2, 10)),
+        RmseMetric(kind="rmse", name="p", signal="leg.knee.phi", reference="gait.knee.phi", per_stride=True),
     ]
     values: dict[str, object] = {}
     undefined: dict[str, str] = {}
@@ -163,9 +163,9 @@ def test_an_empty_window_is_none_everywhere_and_the_summary_is_strict_json() -> 
 def test_non_finite_signals_give_none_not_nan() -> None:
     """Hand-made signals holding NaN: the RMSE is None with 'not finite', never a float NaN."""
     sig = gait_signals()
-    sig["leg.knee.phi"] = sig["gait.knee_phi"].copy()
+    sig["leg.knee.phi"] = sig["gait.knee.phi"].copy()
     sig["leg.knee.phi"][1500] = math.nan  # in stride 1
-    metric = RmseMetric(kind="rmse", name="r", signal="leg.knee.phi", reference="gait.knee_phi", per_stride=True)
+    metric = RmseMetric(kind="rmse", name="r", signal="leg.knee.phi", reference="gait.knee.phi", per_stride=True)
     out = evaluate(metric, sig["t"], sig, STRIDE)
     assert out.values["r"] is None and "not finite" in out.undefined["r"]
     assert out.values["r_per_stride"] == [pytest.approx(0.0), None]  # stride 2 is not complete (ends at 2.999 s)

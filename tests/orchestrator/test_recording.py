@@ -47,9 +47,9 @@ def test_run_folder_contents_and_reader(
     steps = math.ceil(1.0633 / 0.001)  # a run of strides covers them completely
     assert run.time("leg").size == steps + 1
     assert run.time("leg")[-1] == pytest.approx(steps * 0.001, abs=1e-12)
-    assert run.units["leg.knee.phi"] == "rad" and run.units["gait.knee_tau"] == "N.m"
+    assert run.units["leg.knee.phi"] == "rad" and run.units["gait.knee.tau"] == "N.m"
     summary = json.loads((out / "summary.json").read_text())
-    recomputed = math.degrees(float(np.sqrt(np.mean((run["leg.knee.phi"] - run["gait.knee_phi"]) ** 2))))
+    recomputed = math.degrees(float(np.sqrt(np.mean((run["leg.knee.phi"] - run["gait.knee.phi"]) ** 2))))
     assert summary["metrics"]["knee_rmse_deg"] == pytest.approx(recomputed, rel=1e-12)
     assert summary["status"] == "ok"
     with (out / "run.mcap").open("rb") as stream:
@@ -87,16 +87,16 @@ def test_non_finite_signal_stops_with_a_finalized_log(
 
     def poisoned(self: GaitSource, t: np.ndarray) -> np.ndarray:
         values = original(self, t)
-        row = [p.name for p in self.outputs].index("knee_phi")
-        values[row, t >= 0.5] = np.nan  # knee_phi from t = 0.5 s on
+        row = [p.name for p in self.outputs].index("knee.phi")
+        values[row, t >= 0.5] = np.nan  # knee.phi from t = 0.5 s on
         return values
 
     monkeypatch.setattr(GaitSource, "sample", poisoned)
     scenario = load_scenario(write_scenario(_short(base_scenario)), output_dir=tmp_path / "bad")
-    with pytest.raises(RunError, match=r"gait\.knee_phi = nan at t = 0\.500000 s"):
+    with pytest.raises(RunError, match=r"gait\.knee\.phi = nan at t = 0\.500000 s"):
         run_scenario(scenario)
     summary = json.loads((tmp_path / "bad" / "summary.json").read_text())
-    assert summary["status"] == "error" and "gait.knee_phi" in summary["error"]
+    assert summary["status"] == "error" and "gait.knee.phi" in summary["error"]
     run = read_run(tmp_path / "bad" / "run.mcap")
     assert run.metadata["status"]["status"] == "error"
     assert run.time("leg")[-1] == pytest.approx(0.499, abs=1e-12)
@@ -111,7 +111,7 @@ def test_recording_selection(
     outcome = run_scenario(load_scenario(write_scenario(data), output_dir=tmp_path / "sel"))
     run = read_run(outcome.output_dir / "run.mcap")
     assert sorted(k for k in run.signals if k.startswith("leg.")) == ["leg.knee.phi"]
-    assert "gait.thigh_phi" in run.signals
+    assert "gait.thigh.phi" in run.signals
     assert outcome.summary["metrics"]["knee_rmse_deg"] > 0.0
     data["recording"] = {"select": ["leg.nothing"]}
     with pytest.raises(Exception, match=r"recording\.select\.0: 'leg\.nothing' is neither"):

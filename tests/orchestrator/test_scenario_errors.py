@@ -8,7 +8,9 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+import yaml
 
+from orchestrator import paths
 from orchestrator.cli import main
 from orchestrator.errors import ScenarioError
 from orchestrator.scenario import load_scenario
@@ -84,10 +86,10 @@ def test_unknown_key_and_schema_range(base_scenario: dict[str, Any], write_scena
 
 def test_connection_errors(base_scenario: dict[str, Any], write_scenario: Callable[..., Path]) -> None:
     data = copy.deepcopy(base_scenario)
-    data["connections"][0] = "gait.thigh_w -> leg.thigh.phi"
+    data["connections"][0] = "gait.thigh.w -> leg.thigh.phi"
     assert "unit mismatch" in _error(write_scenario(data)).problem
     data = copy.deepcopy(base_scenario)
-    data["connections"][0] = "gait.thigh_phi -> leg.thigh.angle"
+    data["connections"][0] = "gait.thigh.phi -> leg.thigh.angle"
     assert "has no input 'thigh.angle'" in _error(write_scenario(data)).problem
     data = copy.deepcopy(base_scenario)
     del data["connections"][0]
@@ -126,3 +128,37 @@ def test_cli_prints_one_line_and_writes_nothing(
     assert captured.err.count("\n") == 1 and captured.err.startswith("error: ")
     assert "Traceback" not in captured.err
     assert not out.exists() or not any(out.iterdir())
+
+
+@pytest.mark.parametrize(
+    ("field", "old", "new"),
+    [
+        ("connections", "gait.thigh_phi -> leg.thigh.phi", "has no output 'thigh_phi' (did you mean thigh.phi?)"),
+        ("connections", "gait.knee_tau -> leg.ref.tau", "'gait' has no output 'knee_tau' (did you mean knee.tau?)"),
+        ("metrics", "gait.knee_phi", "unknown signal 'gait.knee_phi' (did you mean gait.knee.phi?)"),
+    ],
+)
+def test_old_port_names_suggest_the_dotted_ones(
+    base_scenario: dict[str, Any], write_scenario: Callable[..., Path], field: str, old: str, new: str
+) -> None:
+    """The gait reference's ports were renamed thigh_phi -> thigh.phi (one convention for every block): a
+    scenario still using an old name gets a one-line error naming the new one."""
+    data = copy.deepcopy(base_scenario)
+    if field == "connections":
+        data["connections"][0] = old
+    else:
+        data["metrics"][0]["reference"] = old
+    assert new in _error(write_scenario(data)).problem
+
+
+def test_old_controller_port_names_suggest_the_new_ones(write_scenario: Callable[..., Path]) -> None:
+    """The controllers' thigh-IMU inputs were hip.phi/hip.w (a name the gait source gives the hip angle,
+    thigh relative to pelvis) and the PID's target input knee.target (the target blocks' output knee_target)."""
+    data = yaml.safe_load((paths.ROOT / "scenarios" / "prosthesis_treadmill.yaml").read_text())
+    data["connections"] = [c.replace("fsm.thigh.w", "fsm.hip.w") for c in data["connections"]]
+    assert "'fsm' has no input 'hip.w' (did you mean thigh.w?)" in _error(write_scenario(data)).problem
+    data = yaml.safe_load((paths.ROOT / "scenarios" / "prosthesis_freqresp.yaml").read_text())
+    data["components"]["pid"]["inputs"] = {"knee.target": 0.5, "speed_limit": 100.0}
+    err = _error(write_scenario(data))
+    assert err.field == "components.pid.inputs.knee.target"
+    assert "unknown input (did you mean knee_target?); allowed: knee_target, knee.phi, speed_limit" in err.problem
