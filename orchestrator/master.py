@@ -60,6 +60,20 @@ class _Block:
 
 
 @dataclass
+class _RunState:
+    """Where a run is: the recorded ticks, the source block being used and the tick reached (which the
+    error and interrupt bookkeeping reads)."""
+
+    record: np.ndarray
+    block: np.ndarray  # source values of ticks block_start .., one column a tick
+    n_src: int  # source signals, first in the signal vector
+    block_start: int = 0
+    pending: tuple[int, str] | None = None  # first non-finite source value of the block: (column, message)
+    k: int = 0
+    chunk_end: int | None = None  # set while a compiled chunk runs
+
+
+@dataclass
 class RunResult:
     """Recorded signals (rows = recorded ticks) and how the run ended."""
 
@@ -336,86 +350,106 @@ class FixedStepMaster:
             b.fmu.exit_initialization()
             self.y[b.out] = b.fmu.read_outputs()
 
+    # ---- the run loops
+
+    def _refill(self, st: _RunState, k: int) -> None:
+        """Sample the sources for the block of ticks from k on, noting its first non-finite value."""
+        n, h = self.scenario.n_steps, self.h
+        ticks = np.arange(k, min(k + _SOURCE_BLOCK, n + 1))
+        st.block_start = k
+        if self.sources:
+            st.block = np.vstack([src.sample(ticks * h) for src in self.sources])
+            st.pending = self._source_error(st.block, ticks * h)
+        else:
+            st.block, st.pending = np.zeros((0, ticks.size)), None
+
+    def _run_compiled(self, st: _RunState, progress: Callable[[int], None] | None) -> None:
+        """The compiled loop: one chunk per source block, cut short at a non-finite source value (raised
+        once the ticks before it have run)."""
+        n = self.scenario.n_steps
+        while st.k <= n:
+            if st.k - st.block_start >= st.block.shape[1]:
+                self._refill(st, st.k)
+            k_end = st.block_start + st.block.shape[1]
+            if st.pending is not None:
+                k_end = min(k_end, st.block_start + st.pending[0])
+            if st.k == 0:
+                if st.n_src:
+                    self.y[: st.n_src] = st.block[:, 0]
+                self._initialize()
+            if st.k < k_end:
+                st.chunk_end = k_end  # a signal is handled only once the compiled chunk has returned
+                self._core_chunk(st.block, st.block_start, st.k, k_end, st.record)
+                st.chunk_end = None
+            st.k = k_end
+            if progress is not None:
+                progress(min(st.k, n))
+            if st.pending is not None and st.k == st.block_start + st.pending[0]:
+                raise RunError(st.pending[1])
+
+    def _python_tick(self, st: _RunState, k: int, progress: Callable[[int], None] | None) -> None:
+        """One tick of the Python loop: steps 1-4 of the module docstring (the last tick is only recorded)."""
+        n, h = self.scenario.n_steps, self.h
+        t = k * h
+        if k - st.block_start >= st.block.shape[1]:
+            self._refill(st, k)
+        if st.pending is not None and k - st.block_start == st.pending[0]:
+            raise RunError(st.pending[1])
+        if st.n_src:
+            self.y[: st.n_src] = st.block[:, k - st.block_start]
+        if k == 0:
+            self._initialize()
+        self._evaluate(k, t)
+        self._check_finite(t)
+        st.record[k] = self.y
+        if k == n:
+            return
+        if progress is not None and k % _PROGRESS_TICKS == 0:
+            progress(k)
+        due = [b for b in self.fmu_blocks if k % b.period == 0]
+        self._step_fmus(due, t, h)
+        for b in due:
+            if b.period == 1:
+                self.y[b.out] = b.pending
+                b.pending = None
+
+    def _failed(self, st: _RunState, exc: FmuError | RunError) -> str:
+        """Keep the ticks recorded before the failure (the compiled loop reports its own tick) and return
+        the message."""
+        if self.core is not None:
+            st.k = min(self._core_tick, self.scenario.n_steps) if self._core_tick else st.k
+        st.record = st.record[: st.k]
+        return str(exc)
+
+    def _interrupted_at(self, st: _RunState) -> float:
+        """The time an interrupt stopped the run: the tick reached, or the end of the compiled chunk that
+        was running (the signal is handled only once it has returned)."""
+        return min(st.chunk_end if st.chunk_end is not None else st.k, self.scenario.n_steps) * self.h
+
     def run(self, progress: Callable[[int], None] | None = None) -> RunResult:
         """Step the whole run, recording every tick (metrics need the full rate; recording.decimation
         thins only what is written). `progress(k)` is told the tick reached now and then."""
         n, h = self.scenario.n_steps, self.h
-        record = np.zeros((n + 1, self.y.size))
-        block = np.zeros((0, 0))
-        block_start = 0
-        n_src = sum(len(s.outputs) for s in self.sources)
-        pending: tuple[int, str] | None = None
+        st = _RunState(np.zeros((n + 1, self.y.size)), np.zeros((0, 0)), sum(len(s.outputs) for s in self.sources))
         error: str | None = None
-        k = 0
-        chunk_end: int | None = None
         self._core_tick = 0
         try:
-            while self.core is not None and k <= n:
-                if k - block_start >= block.shape[1]:
-                    block_start = k
-                    ticks = np.arange(k, min(k + _SOURCE_BLOCK, n + 1))
-                    block = (
-                        np.vstack([src.sample(ticks * h) for src in self.sources])
-                        if self.sources
-                        else np.zeros((0, ticks.size))
-                    )
-                    pending = self._source_error(block, ticks * h) if self.sources else None
-                    block_cols = ticks.size
-                k_end = block_start + block_cols
-                if pending is not None:
-                    k_end = min(k_end, block_start + pending[0])
-                if k == 0:
-                    if n_src:
-                        self.y[:n_src] = block[:, 0]
-                    self._initialize()
-                if k < k_end:
-                    chunk_end = k_end  # a signal is handled only once the compiled chunk has returned
-                    self._core_chunk(block, block_start, k, k_end, record)
-                    chunk_end = None
-                k = k_end
-                if progress is not None:
-                    progress(min(k, n))
-                if pending is not None and k == block_start + pending[0]:
-                    raise RunError(pending[1])
-            for k in range(n + 1 if self.core is None else 0):
-                t = k * h
-                if k - block_start >= block.shape[1]:
-                    block_start = k
-                    ticks = np.arange(k, min(k + _SOURCE_BLOCK, n + 1))
-                    block = np.vstack([src.sample(ticks * h) for src in self.sources]) if self.sources else block
-                    pending = self._source_error(block, ticks * h) if self.sources else None
-                if pending is not None and k - block_start == pending[0]:
-                    raise RunError(pending[1])
-                if n_src:
-                    self.y[:n_src] = block[:, k - block_start]
-                if k == 0:
-                    self._initialize()
-                self._evaluate(k, t)
-                self._check_finite(t)
-                record[k] = self.y
-                if k == n:
-                    break
-                if progress is not None and k % _PROGRESS_TICKS == 0:
-                    progress(k)
-                due = [b for b in self.fmu_blocks if k % b.period == 0]
-                self._step_fmus(due, t, h)
-                for b in due:
-                    if b.period == 1:
-                        self.y[b.out] = b.pending
-                        b.pending = None
-        except (FmuError, RunError) as exc:
-            error = str(exc)
             if self.core is not None:
-                k = min(self._core_tick, n) if self._core_tick else k
-            record = record[:k]
+                self._run_compiled(st, progress)
+            else:
+                for k in range(n + 1):
+                    st.k = k
+                    self._python_tick(st, k, progress)
+        except (FmuError, RunError) as exc:
+            error = self._failed(st, exc)
         except Interrupted as exc:
-            exc.t_s = min(chunk_end if chunk_end is not None else k, n) * h
+            exc.t_s = self._interrupted_at(st)
             raise
-        k = min(k, n)  # the compiled loop's counter ends one past the last tick
+        k = min(st.k, n)  # the compiled loop's counter ends one past the last tick
         if progress is not None:
             progress(k)
-        times = np.arange(record.shape[0]) * h
-        channels = {name: (ports, record[:, sl]) for name, (ports, sl) in self.layout.items()}
+        times = np.arange(st.record.shape[0]) * h
+        channels = {name: (ports, st.record[:, sl]) for name, (ports, sl) in self.layout.items()}
         calculated = {} if error else {name: c.calculated_parameters() for name, c in self.fmus.items()}
         # steps_done: base steps completed (equal to scenario.n_steps unless the run stopped early).
         return RunResult(times, channels, calculated, k, error, self.retries)

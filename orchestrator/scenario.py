@@ -491,17 +491,11 @@ def _evaluation_order(
         ) from None
 
 
-def load_scenario(
-    file: Path | str,
-    overrides: list[str] | None = None,
-    output_dir: Path | None = None,
-    *,
-    controller_dirs: list[Path] | None = None,
-) -> Scenario:
-    """Read, override, validate and resolve a scenario; raises ScenarioError on any problem. Controller
-    classes come from the project's packages, the scenario's folder and controller_dirs only."""
-    file = Path(file)
-    dirs = check_folders(controller_dirs)
+Sources = dict[str, GaitSource | SignalSource]
+
+
+def _read_spec(file: Path, overrides: list[str] | None) -> tuple[str, _Checker, ScenarioFile]:
+    """The file's text, a checker that names its lines, and the spec after overrides and schema validation."""
     text = read_text_file(file, "scenario")
     try:
         raw, lines = load_with_lines(text)
@@ -524,26 +518,43 @@ def load_scenario(
         err = exc.errors()[0]
         loc = data_loc(data, err["loc"])
         raise chk.fail(loc, schema_problem(err, loc)) from None
-    base = file.parent
-    sources: dict[str, GaitSource | SignalSource] = {}
-    fmus: dict[str, ResolvedFmu] = {}
+    return text, chk, spec
+
+
+def _build_sources(spec: ScenarioFile, chk: _Checker, base: Path) -> Sources:
+    """The gait and signal sources, in the scenario's order (each signal source seeded from the scenario)."""
+    sources: Sources = {}
     for name, cfg in spec.components.items():
         if isinstance(cfg, GaitReferenceConfig):
             sources[name] = _build_source(name, cfg, chk, base)
         elif isinstance(cfg, SignalSourceConfig):
             sources[name] = SignalSource(name, cfg, seed=derived_seed(spec.seed, name))
-    controllers: dict[str, ResolvedController] = {}
-    periods: dict[str, int] = {}
-    # FMUs first: a controller may take {from:} values of them; an FMU may take them of another FMU, so
-    # the FMUs are resolved in the order of those references (and kept in the scenario's order).
+    return sources
+
+
+def _resolve_fmus(
+    spec: ScenarioFile, chk: _Checker, base: Path, sources: Sources
+) -> tuple[dict[str, ResolvedFmu], _LoadValues]:
+    """The FMUs, resolved in the order of their {from:} references to each other but kept in the scenario's
+    order, and the {from:} lookup over them (which the controllers and metric limits use next)."""
+    fmus: dict[str, ResolvedFmu] = {}
     load_values = _LoadValues(fmus, sources)
     resolved: dict[str, ResolvedFmu] = {}
     for name in _fmu_order(spec, chk):
         cfg = spec.components[name]
         assert isinstance(cfg, FmuConfig)
         fmus[name] = resolved[name] = _resolve_fmu(name, cfg, chk, base, sources, spec.seed, load_values)
-    fmus.clear()
+    fmus.clear()  # the same dict: load_values reads it
     fmus.update({n: resolved[n] for n, c in spec.components.items() if isinstance(c, FmuConfig)})
+    return fmus, load_values
+
+
+def _resolve_controllers(
+    spec: ScenarioFile, chk: _Checker, base: Path, dirs: tuple[Path, ...], load_values: _LoadValues
+) -> tuple[dict[str, ResolvedController], dict[str, int]]:
+    """The controllers, and every FMU's and controller's period in ticks, checked component by component."""
+    controllers: dict[str, ResolvedController] = {}
+    periods: dict[str, int] = {}
     for name, cfg in spec.components.items():
         if isinstance(cfg, ControllerConfig):
             controllers[name] = _resolve_controller(name, cfg, chk, spec.step_s, base, dirs, load_values)
@@ -551,7 +562,13 @@ def load_scenario(
             periods[name] = _period_ticks(chk, name, cfg.period_s, spec.step_s)
             if isinstance(cfg, ControllerConfig):
                 controllers[name].period_ticks = periods[name]
+    return controllers, periods
 
+
+def _port_units(
+    sources: Sources, fmus: dict[str, ResolvedFmu], controllers: dict[str, ResolvedController]
+) -> dict[str, str]:
+    """The unit of every output port a connection, metric, plot or recording may name (component.port)."""
     port_units: dict[str, str] = {}
     for sname, source in sources.items():
         for port in source.outputs:
@@ -563,6 +580,13 @@ def load_scenario(
     for cname, ctrl in controllers.items():
         for port in ctrl.controller.outputs:
             port_units[f"{cname}.{port.name}"] = port.unit
+    return port_units
+
+
+def _input_ports(
+    fmus: dict[str, ResolvedFmu], controllers: dict[str, ResolvedController]
+) -> tuple[dict[str, dict[str, str]], dict[str, dict[str, object]]]:
+    """Each component's input units, and the inputs given a constant (for an FMU, also as a parameter)."""
     input_units: dict[str, dict[str, str]] = {
         fname: {n: v.unit or "1" for n, v in fmu.variables.items() if v.causality == "input"}
         for fname, fmu in fmus.items()
@@ -572,7 +596,19 @@ def load_scenario(
         n: {**f.inputs, **{k: v for k, v in f.parameters.items() if k in input_units[n]}} for n, f in fmus.items()
     }
     constants |= {n: c.inputs for n, c in controllers.items()}
+    return input_units, constants
 
+
+def _check_connections(
+    spec: ScenarioFile,
+    chk: _Checker,
+    fmus: dict[str, ResolvedFmu],
+    port_units: dict[str, str],
+    input_units: dict[str, dict[str, str]],
+    constants: dict[str, dict[str, object]],
+) -> tuple[list[Connection], dict[tuple[str, str], int]]:
+    """The connections, each checked (ports, Real type, units, one driver, no constant as well), and which
+    connection drives each (component, input)."""
     connections: list[Connection] = []
     driven: dict[tuple[str, str], int] = {}
     for k, text_c in enumerate(spec.connections):
@@ -606,8 +642,19 @@ def load_scenario(
             raise chk.fail(where, f"{dst}.{dport} is connected and also given a constant in inputs")
         driven[(dst, dport)] = k
         connections.append(Connection(src, sport, dst, dport, unit_src))
-    # An FMU input left out keeps its start value unless the FMU marks it required; the defaults are written
-    # into the spec too, so scenario.resolved.yaml lists them and re-runs the same.
+    return connections, driven
+
+
+def _fill_defaults(
+    spec: ScenarioFile,
+    chk: _Checker,
+    fmus: dict[str, ResolvedFmu],
+    input_units: dict[str, dict[str, str]],
+    constants: dict[str, dict[str, object]],
+    driven: dict[tuple[str, str], int],
+) -> ScenarioFile:
+    """Check every input is connected or set; an FMU input left out keeps its start value unless the FMU
+    marks it required. The defaults go into the FMU and the spec (so scenario.resolved.yaml re-runs the same)."""
     defaulted: dict[str, ComponentConfig] = {}
     for name, units in input_units.items():
         missing = [n for n in units if (name, n) not in driven and n not in constants[name]]
@@ -640,13 +687,14 @@ def load_scenario(
                 fmu.parameters[iname] = checked
             values[iname] = checked
         defaulted[name] = cfg.model_copy(update={"inputs": {**cfg.inputs, **values}})
-    if defaulted:
-        components = {n: defaulted.get(n, c) for n, c in spec.components.items()}
-        spec = spec.model_copy(update={"components": components})
-    order = _evaluation_order(chk, spec, fmus, controllers, connections)
+    if not defaulted:
+        return spec
+    components = {n: defaulted.get(n, c) for n, c in spec.components.items()}
+    return spec.model_copy(update={"components": components})
 
-    gait_names = [n for n, src in sources.items() if isinstance(src, GaitSource)]
-    spec = _metric_limits(chk, spec, load_values)
+
+def _check_metrics(chk: _Checker, spec: ScenarioFile, port_units: dict[str, str], gait_names: list[str]) -> None:
+    """Every metric names known signals, and a gait_reference where it needs one (gait, strides)."""
     for k, metric in enumerate(spec.metrics):
         keys = ("signal", "reference") if hasattr(metric, "reference") else ("signal",)
         limit = getattr(metric, "limit", None)
@@ -662,11 +710,19 @@ def load_scenario(
             raise chk.fail(("metrics", k, "gait"), problem)
         if metric.strides is not None and not gait_names:
             raise chk.fail(("metrics", k, "strides"), "a stride window needs a gait_reference component")
+
+
+def _check_recording(chk: _Checker, spec: ScenarioFile, port_units: dict[str, str]) -> None:
+    """Every recording.select item is a component or a component.port output."""
     for k, item in enumerate(spec.recording.select):
         if item not in spec.components and item not in port_units:
             hint = did_you_mean(item, [*spec.components, *port_units])
             problem = f"'{item}' is neither a component nor a component.port output{hint}"
             raise chk.fail(("recording", "select", k), problem)
+
+
+def _check_plots(chk: _Checker, spec: ScenarioFile, port_units: dict[str, str], gait_names: list[str]) -> None:
+    """Every plot names known signals, and a gait_reference where it needs one (shade_stance, strides)."""
     for k, plot in enumerate(spec.plots):
         if plot.shade_stance is not None and plot.shade_stance not in gait_names:
             allowed = ", ".join(gait_names) or "none in this scenario"
@@ -685,6 +741,17 @@ def load_scenario(
                     hint = did_you_mean(signal, port_units)
                     raise chk.fail(("plots", k, "panels", i, j), f"unknown signal '{signal}'{hint}")
 
+
+def _check_references(chk: _Checker, spec: ScenarioFile, sources: Sources, port_units: dict[str, str]) -> None:
+    """The signals and gait sources that metrics, recording.select and plots name exist, in that order."""
+    gait_names = [n for n, src in sources.items() if isinstance(src, GaitSource)]
+    _check_metrics(chk, spec, port_units, gait_names)
+    _check_recording(chk, spec, port_units)
+    _check_plots(chk, spec, port_units, gait_names)
+
+
+def _run_length(chk: _Checker, spec: ScenarioFile, sources: Sources) -> int:
+    """The run's number of base steps, from duration.seconds or duration.strides of the first gait source."""
     duration = spec.duration
     gaits = [s for s in sources.values() if isinstance(s, GaitSource)]
     if duration.strides is not None:
@@ -698,22 +765,38 @@ def load_scenario(
     n_steps = math.ceil(seconds / spec.step_s - 1e-9) if duration.strides is not None else round(seconds / spec.step_s)
     if n_steps < 1:
         raise chk.fail(("duration",), f"{seconds} s is shorter than one step of {spec.step_s} s")
+    return n_steps
+
+
+def load_scenario(
+    file: Path | str,
+    overrides: list[str] | None = None,
+    output_dir: Path | None = None,
+    *,
+    controller_dirs: list[Path] | None = None,
+) -> Scenario:
+    """Read, override, validate and resolve a scenario; raises ScenarioError on any problem. Controller
+    classes come from the project's packages, the scenario's folder and controller_dirs only."""
+    file = Path(file)
+    dirs = check_folders(controller_dirs)
+    text, chk, spec = _read_spec(file, overrides)
+    base = file.parent
+    sources = _build_sources(spec, chk, base)
+    # FMUs first: a controller may take {from:} values of them (and an FMU of another FMU).
+    fmus, load_values = _resolve_fmus(spec, chk, base, sources)
+    controllers, periods = _resolve_controllers(spec, chk, base, dirs, load_values)
+    port_units = _port_units(sources, fmus, controllers)
+    input_units, constants = _input_ports(fmus, controllers)
+    connections, driven = _check_connections(spec, chk, fmus, port_units, input_units, constants)
+    spec = _fill_defaults(spec, chk, fmus, input_units, constants, driven)
+    order = _evaluation_order(chk, spec, fmus, controllers, connections)
+    spec = _metric_limits(chk, spec, load_values)
+    _check_references(chk, spec, sources, port_units)
+    n_steps = _run_length(chk, spec, sources)
     check_windows(chk, spec, sources, n_steps)
-    output_dir, origin = _output_dir(spec, file, chk, output_dir)
+    out, origin = _output_dir(spec, file, chk, output_dir)
     return Scenario(
-        file,
-        spec,
-        text,
-        sources,
-        fmus,
-        connections,
-        n_steps,
-        output_dir,
-        port_units,
-        controllers,
-        periods,
-        order,
-        origin,
+        file, spec, text, sources, fmus, connections, n_steps, out, port_units, controllers, periods, order, origin
     )
 
 
