@@ -35,38 +35,34 @@ class FromSource(Strict):
     from_: str = Field(alias="from", pattern=r"^[A-Za-z_]\w*\.[A-Za-z_][\w.]*$")  # component.name (dots in name)
 
 
-def _parameter_value(value: Any, handler: ValidatorFunctionWrapHandler) -> Any:
-    """A parameter value, or one error saying what a value may be (not the first union member's 'valid
-    boolean'); a mapping is reported as a malformed {from: ...}. The FMU's type is checked at load."""
-    try:
-        return handler(value)
-    except ValidationError:
-        if isinstance(value, dict):
-            return FromSource.model_validate(value)
-        raise PydanticCustomError(
-            "parameter_value", "must be a number, true/false, an enumeration item or {from: <gait>.mass_kg}"
-        ) from None
+def _one_error(kind: str, allowed: str) -> Any:
+    """A wrap validator that reports one error saying what a value may be (instead of each union member's,
+    e.g. the first member's 'valid boolean'); a mapping is reported as a malformed {from: ...}."""
+
+    def validate(value: Any, handler: ValidatorFunctionWrapHandler) -> Any:
+        try:
+            return handler(value)
+        except ValidationError:
+            if isinstance(value, dict):
+                return FromSource.model_validate(value)
+            raise PydanticCustomError(kind, allowed) from None
+
+    return WrapValidator(validate)
 
 
-ParameterValue = Annotated[bool | int | float | str | FromSource, WrapValidator(_parameter_value)]
-
-
-def _controller_value(value: Any, handler: ValidatorFunctionWrapHandler) -> Any:
-    """A controller parameter or constant input: a number, or a value another component holds, taken at
-    load time (orchestrator.scenario); one error saying so instead of each union member's."""
-    try:
-        return handler(value)
-    except ValidationError:
-        if isinstance(value, dict):
-            return FromSource.model_validate(value)
-        raise PydanticCustomError(
-            "controller_value", "must be a number or {from: <fmu component>.<parameter or calculated parameter>}"
-        ) from None
+#: An FMU parameter value; the FMU's type is checked at load.
+ParameterValue = Annotated[
+    bool | int | float | str | FromSource,
+    _one_error("parameter_value", "must be a number, true/false, an enumeration item or {from: <gait>.mass_kg}"),
+]
 
 
 #: A number, or {from: act.pwm_full_scale}: an FMU component's parameter (its scenario value, else its start
 #: value) or calculated parameter (evaluated from those), or a gait source's mass_kg / height_m.
-ControllerValue = Annotated[float | FromSource, WrapValidator(_controller_value)]
+ControllerValue = Annotated[
+    float | FromSource,
+    _one_error("controller_value", "must be a number or {from: <fmu component>.<parameter or calculated parameter>}"),
+]
 
 _INPUT_SCALAR: TypeAdapter[bool | float] = TypeAdapter(bool | float)
 
