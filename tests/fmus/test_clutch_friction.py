@@ -44,6 +44,7 @@ SPEC = {
     "hall.v0": 1.0,
     "hall.gain": 5000.0,
 }
+README = Path(__file__).resolve().parents[2] / "fmus" / "Clutch" / "README.md"
 RELEASE_TIME_DOCUMENTED = 0.010  # README "Engagement and release": F_n = 0 within 10 ms of a power loss
 
 
@@ -105,7 +106,7 @@ def test_normal_force_hall_and_capacity_after_engagement(clutch_dir: Path) -> No
         r_eff = h.get_value("r_eff")
         fn_nominal = h.get_value("F_n_nominal")
     expected = static_normal_force(I_NOM)
-    assert expected == pytest.approx(211.85, abs=0.01)  # the figure quoted in README eq. 7
+    assert f"F_n,nominal = {expected:.2f} N" in README.read_text(encoding="utf-8")  # the figure the README quotes
     assert fn_nominal == pytest.approx(expected, rel=1e-12)
     assert fn == pytest.approx(expected, rel=1e-6)
     assert x == pytest.approx(SPEC["stack.gap"] + expected / SPEC["stack.k"], rel=1e-6)
@@ -161,7 +162,14 @@ def test_holding_torque_at_nominal_current(clutch_dir: Path) -> None:
 def test_80_nm_setting_sticks_below_and_slips_above(clutch_dir: Path) -> None:
     """At the current of the 80 N.m setting a torque ramp is held up to 80 N.m and slips at 0.8 x 80 above it."""
     i80 = current_for(TAU_LIMIT)
-    assert i80 == pytest.approx(0.604, abs=1e-3)  # README eq. 7
+    # README eq. 7a, the closed form the FMU inverts, gives the same current as the affine capacity above ...
+    ks, kst = SPEC["spring.k"], SPEC["stack.k"]
+    r_eff = TAU_HOLD / (SPEC["mu_s"] * SPEC["n_surfaces"] * static_normal_force(I_NOM))
+    fn_lim = TAU_LIMIT / (SPEC["mu_s"] * SPEC["n_surfaces"] * r_eff)
+    eq_7a = (SPEC["spring.F0"] + ks * SPEC["stack.gap"] + fn_lim * (ks + kst) / kst) / screw_force(1.0)
+    assert i80 == pytest.approx(eq_7a, rel=1e-12)
+    # ... and the figure README eq. 7a quotes is this computed one, to its 4 decimals
+    assert f"{i80:.4f} A for 80 N·m" in README.read_text(encoding="utf-8")
     with clutch(clutch_dir, {"init_engaged": True}, {"engage": 1.0, "knee.phi": 0.3}) as h:
         assert h.get_value("tau_limit") == TAU_LIMIT  # the default setting
         assert h.get_value("i_hold") == pytest.approx(i80, rel=1e-12)
@@ -286,7 +294,7 @@ def release_time_closed_form() -> float:
 def test_release_after_power_loss_matches_the_closed_form(clutch_dir: Path) -> None:
     """power_ok = false: the normal force vanishes at the closed-form time (9.2 ms) to 20 us; the knee is let go."""
     t_release = release_time_closed_form()
-    assert t_release == pytest.approx(9.18e-3, abs=0.02e-3)
+    assert f"closed-form solution of eq. 6: {t_release * 1e3:.2f} ms" in README.read_text(encoding="utf-8")
     step = 1e-5
     with clutch(clutch_dir, {"init_engaged": True, "tau_limit": TAU_HOLD}, {"engage": 1.0, "knee.phi": 0.55}) as h:
         assert h.get_value("t_release_current") == pytest.approx(SPEC["motor.L"] / R_MOTOR, rel=1e-12)
