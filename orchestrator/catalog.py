@@ -25,10 +25,9 @@ from kneecosim.component import Controller, Parameter, Port
 from orchestrator import paths, scenario_schema
 from orchestrator.controller_loader import ControllerRefError, resolve_class
 from orchestrator.errors import KneecosimError, did_you_mean, one_line
-from orchestrator.scenario import required_inputs
 from plants.fmu import VariableInfo
 from plants.fmu import describe as describe_variables
-from plants.fmu_archive import FmuArchiveError, check_fmu_archive
+from plants.fmu_archive import FmuArchiveError, check_fmu_archive, required_inputs
 
 #: Columns the text is laid out for.
 WIDTH = 100

@@ -180,6 +180,10 @@ class Claim:
 
     def lock(self, wait: bool) -> None:
         path = self.target.parent / f".{self.target.name}.lock"
+        if not _is_lock_file(path):
+            raise OutputFolderError(
+                self.origin, self.target, f"cannot be written: '{path}' exists and is not a kneecosim lock file"
+            )
         while True:
             try:
                 fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
@@ -279,6 +283,20 @@ class Claim:
             with contextlib.suppress(OSError):
                 folder.rmdir()  # only when still empty
         self._created.clear()
+
+
+def _is_lock_file(path: Path) -> bool:
+    """Absent, or what `Claim.lock` writes (empty or one pid line, a regular file): a file of that name with
+    anything else is a user's, never truncated or removed."""
+    if not path.exists() and not path.is_symlink():
+        return True
+    if path.is_symlink() or not path.is_file():
+        return False
+    try:
+        text = path.read_bytes()[:64].decode("ascii")
+    except (OSError, UnicodeDecodeError):
+        return False
+    return text.strip() == "" or (text.strip().isdigit() and text.count("\n") <= 1)
 
 
 def _read_holder(fd: int) -> str:

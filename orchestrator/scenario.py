@@ -19,7 +19,6 @@ from dataclasses import dataclass, field
 from graphlib import CycleError, TopologicalSorter
 from pathlib import Path
 from typing import Any
-from xml.etree import ElementTree
 
 import yaml
 from pydantic import ValidationError
@@ -47,7 +46,7 @@ from orchestrator.schema_errors import data_loc, schema_problem
 from orchestrator.sources import GaitSource, SignalSource
 from orchestrator.yaml_lines import line_of, load_with_lines, read_text_file
 from plants.fmu import FmuError, VariableInfo, calculated_parameter_values, describe
-from plants.fmu_archive import FmuArchiveError, check_fmu_archive
+from plants.fmu_archive import FmuArchiveError, check_fmu_archive, fmu_inputs, required_inputs
 
 
 @dataclass
@@ -221,27 +220,6 @@ def derived_seed(scenario_seed: int, component: str) -> int:
     """Deterministic per-component seed in [0, 2^31 - 1] from the scenario seed and the component name."""
     digest = hashlib.sha256(f"{scenario_seed}:{component}".encode()).digest()
     return int.from_bytes(digest[:4], "little") & 0x7FFFFFFF
-
-
-#: Where an FMU marks an input that has no sensible default. FMI 2.0 gives every input a start value, so the
-#: mark is a tool annotation any FMU can carry: <Annotations><Tool name="kneecosim"><Input required="true"/>.
-_REQUIRED_MARK = "Annotations/Tool[@name='kneecosim']/Input"
-
-
-def fmu_inputs(path: Path) -> dict[str, bool]:
-    """Every input of the FMU's modelDescription, in its order, and whether the FMU marks it required."""
-    with zipfile.ZipFile(path) as zf:
-        root = ElementTree.fromstring(zf.read("modelDescription.xml"))
-    return {
-        str(sv.get("name")): any(mark.get("required") in ("true", "1") for mark in sv.iterfind(_REQUIRED_MARK))
-        for sv in root.iterfind("ModelVariables/ScalarVariable[@causality='input']")
-    }
-
-
-def required_inputs(path: Path) -> frozenset[str]:
-    """Inputs the FMU's modelDescription marks required (no sensible default): a scenario must connect or
-    set them; every other input keeps its start value when left out, as FMI 2.0 defines for any FMU."""
-    return frozenset(name for name, required in fmu_inputs(path).items() if required)
 
 
 def _start_value(info: VariableInfo) -> float | int | bool | str | None:

@@ -163,3 +163,24 @@ def check_fmu_archive(path: Path) -> ArchiveInfo:
     identifier = md.coSimulation.modelIdentifier
     binary, platforms = _binary(path, files, identifier)
     return ArchiveInfo(path, md, identifier, binary, platforms)
+
+
+#: Where an FMU marks an input that has no sensible default. FMI 2.0 gives every input a start value, so the
+#: mark is a tool annotation any FMU can carry: <Annotations><Tool name="kneecosim"><Input required="true"/>.
+_REQUIRED_MARK = "Annotations/Tool[@name='kneecosim']/Input"
+
+
+def fmu_inputs(path: Path) -> dict[str, bool]:
+    """Every input of the FMU's modelDescription, in its order, and whether the FMU marks it required."""
+    with zipfile.ZipFile(path) as zf:
+        root = etree.fromstring(zf.read("modelDescription.xml"))
+    return {
+        str(sv.get("name")): any(mark.get("required") in ("true", "1") for mark in sv.iterfind(_REQUIRED_MARK))
+        for sv in root.iterfind("ModelVariables/ScalarVariable[@causality='input']")
+    }
+
+
+def required_inputs(path: Path) -> frozenset[str]:
+    """Inputs the FMU's modelDescription marks required (no sensible default): a scenario must connect or
+    set them; every other input keeps its start value when left out, as FMI 2.0 defines for any FMU."""
+    return frozenset(name for name, required in fmu_inputs(path).items() if required)

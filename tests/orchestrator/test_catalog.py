@@ -191,7 +191,7 @@ def test_typo_gives_one_line_with_close_matches(capsys: pytest.CaptureFixture[st
 def test_describe_marks_the_inputs_a_scenario_must_connect(capsys: pytest.CaptureFixture[str]) -> None:
     """Required inputs (the spec's `required: true`, read back from the XML annotation) carry a '*'; the
     others, which keep their start values, do not."""
-    from orchestrator.scenario import fmu_inputs
+    from plants.fmu_archive import fmu_inputs
 
     for model in ("Leg", "Sensors"):
         assert main(["describe", model]) == 0

@@ -21,7 +21,8 @@ from orchestrator.cli import main
 from orchestrator.errors import ScenarioError
 from orchestrator.recording import read_run
 from orchestrator.run import run_scenario
-from orchestrator.scenario import load_scenario, required_inputs
+from orchestrator.scenario import load_scenario
+from plants.fmu_archive import required_inputs
 
 #: The smallest scenario that runs Sensors.fmu: its true knee and thigh motion connected, nothing else listed
 #: (before, its component alone took 21 lines: 14 fault inputs and an unused crank torque had to be set).

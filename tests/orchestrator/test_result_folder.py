@@ -303,3 +303,18 @@ def test_read_only_file_system_is_refused_before_the_run(tmp_path: Path) -> None
     assert proc.returncode == 2, proc.stderr
     assert proc.stderr.count("\n") == 1 and "not writable" in proc.stderr, proc.stderr
     assert proc.stdout == ""
+
+
+def test_a_users_file_named_like_the_lock_is_kept(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """`.<name>.lock` beside the output is kneecosim's only when it holds what kneecosim writes there (a
+    pid); anything else is refused and left as it was. A stale lock of a killed run (a pid) is reused."""
+    scenario = write_tiny(tmp_path / "s")
+    lock = tmp_path / ".out.lock"
+    lock.write_text("my notes about the lock-in amplifier\n")
+    before = snapshot(tmp_path)
+    line = _one_line_refusal(*_run(["run", str(scenario), "--out", str(tmp_path / "out")], capsys)[::2])
+    assert "not a kneecosim lock file" in line
+    assert snapshot(tmp_path) == before
+    lock.write_text("12345\n")  # left by a run killed with SIGKILL
+    assert _run(["run", str(scenario), "--out", str(tmp_path / "out")], capsys)[0] == 0
+    assert not lock.exists() and (tmp_path / "out" / "summary.json").is_file()
