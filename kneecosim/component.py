@@ -1,15 +1,18 @@
-"""The small interface every block of a scenario diagram implements.
+"""The small interfaces the blocks of a scenario diagram implement.
 
-Plants (FMU wrappers) and controllers implement it; the orchestrator steps it. It lives apart from
-all three so that plants and controllers never import the master or each other. A component has
-named, unit-carrying input and output ports, like the connectors of a Modelica component, and is
-advanced by the master from one communication point to the next with its inputs held.
+`Component` is what the master steps: an FMU (plants.fmu_component.FmuComponent), a controller (a
+`Controller`, pure signal code, wrapped by the master as a discrete component) or any hand-written block.
+A `TimeSource` is sampled as a function of time instead. They live apart from the master so that plants
+and controllers never import it or each other. A component has named, unit-carrying input and output
+ports, like the connectors of a Modelica component, and is advanced from one communication point to the
+next with its inputs held.
 """
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -24,27 +27,64 @@ class Port:
 
 
 class Component(ABC):
-    """A block stepped at communication points; inputs are held constant over each step."""
+    """A block the master steps at its communication points; inputs are held constant over each step.
+
+    At each of its communication points t the master gives the component its inputs at t (set_inputs) and,
+    when its outputs depend on them at the same instant (feedthrough), reads its outputs again; then it
+    advances the component to its next communication point (step) and reads the outputs reached there
+    (read_outputs), which it publishes at that point. With step rejection on, the master saves the state of
+    every component before a step (get_state) and, when one rejects the step, restores them all (set_state)
+    and redoes the step in halves. FMUs (plants/fmu_component.py) and controllers (wrapped by the master)
+    are Components; signal sources are not: a TimeSource is sampled, vectorized, never stepped.
+    """
 
     name: str
     inputs: tuple[Port, ...]
     outputs: tuple[Port, ...]
+    feedthrough: bool  # some output depends on an input at the same instant
+    discrete: ClassVar[bool] = False
+    """True for a discrete-time block (a controller): it computes its outputs when it takes its inputs at a
+    communication point and holds them, nothing happens over a step. The master then never steps it, rolls it
+    back, settles it during initialization or gives it inputs again within a step (Gauss-Seidel)."""
 
     @abstractmethod
+    def enter_initialization(self, t0: float, inputs: np.ndarray) -> None:
+        """Enter the experiment at t0 with the inputs at t0 (ordered as `inputs`). Until exit_initialization
+        the master may set inputs again and read outputs, to settle connected components on consistent values."""
+
+    def exit_initialization(self) -> None:  # noqa: B027 - optional hook, most blocks have nothing to fix
+        """Leave initialization; next comes set_inputs at the first communication point."""
+
     def initialize(self, t0: float, inputs: np.ndarray) -> None:
-        """Enter the experiment at t0 with the inputs given at t0 (ordered as `inputs`)."""
+        """Enter and leave initialization in one (a component used on its own)."""
+        self.enter_initialization(t0, inputs)
+        self.exit_initialization()
 
     @abstractmethod
-    def set_inputs(self, inputs: np.ndarray) -> None:
-        """New input values at the current communication point (ordered as `inputs`)."""
+    def set_inputs(self, t: float, inputs: np.ndarray) -> None:
+        """Input values at the communication point t (ordered as `inputs`), held over the next step."""
 
     @abstractmethod
     def read_outputs(self) -> np.ndarray:
-        """Output values at the current communication point (ordered as `outputs`)."""
+        """Output values at the current communication point (ordered as `outputs`); the caller copies what
+        it keeps."""
 
     @abstractmethod
-    def step(self, t: float, h: float) -> None:
-        """Advance from t to t + h with the inputs held; raise on failure."""
+    def step(self, t: float, h: float) -> bool:
+        """Advance from t to t + h with the inputs held. False: the component rejects a step this long (FMI's
+        Discard), its state is then whatever the step left (the master restores a saved one or stops); raise on
+        failure."""
+
+    def get_state(self) -> object:
+        """A snapshot of the state, taken before each step when step rejection is on."""
+        raise NotImplementedError(f"{self.name} cannot save its state, so its steps cannot be rolled back")
+
+    def set_state(self, state: object) -> None:
+        """Return to a snapshot of get_state."""
+        raise NotImplementedError(f"{self.name} cannot restore a saved state")
+
+    def free_state(self, state: object) -> None:  # noqa: B027 - optional hook, most snapshots need no release
+        """Release a snapshot of get_state (once the step it guarded is done)."""
 
     def close(self) -> None:  # noqa: B027 - optional hook, most blocks hold nothing to release
         """Release resources (FMU instances, files); safe to call twice."""
@@ -60,6 +100,15 @@ class TimeSource(ABC):
     @abstractmethod
     def sample(self, t: np.ndarray) -> np.ndarray:
         """Outputs at the times t, shape (len(outputs), len(t))."""
+
+    def values(self) -> dict[str, float | None]:
+        """Numbers other components may take at load time, written {from: <source>.<name>} in a scenario
+        (None: the source has no such value, e.g. a trial without a recorded height); none by default."""
+        return {}
+
+    def summary(self) -> dict[str, object]:
+        """What summary.json records of this source (its data's provenance, derived figures); none by default."""
+        return {}
 
 
 @dataclass(frozen=True)

@@ -1,32 +1,39 @@
-"""Fixed-step, multi-rate master algorithm for FMUs, Python controllers and signal sources.
+"""Fixed-step, multi-rate master algorithm for the components of a diagram and its signal sources.
 
-Time is kept in integer ticks of the base step h (t_k = k*h), so nothing drifts. Each FMU and
-controller has a period of p base steps and is due at ticks k with k % p == 0. At every tick:
+Everything the master steps is a kneecosim.component.Component: an FMU (plants.fmu_component.FmuComponent),
+a controller (ControllerComponent below, a discrete component) or any Python block. Signal sources are
+TimeSources, sampled in blocks, vectorized, never stepped.
+
+Time is kept in integer ticks of the base step h (t_k = k*h), so nothing drifts. Each component has a period
+of p base steps and is due at ticks k with k % p == 0. At every tick:
 
 1. sources are sampled at t_k;
-2. due blocks are evaluated in dependency order (scenario.order): an FMU gets its inputs sampled at
-   t_k (held until its next tick) and, if it has direct feedthrough, reports its outputs again; a
-   controller computes its outputs from its inputs at t_k, held for its period;
+2. due components take their inputs at t_k (held until their next tick) in dependency order (the diagram's)
+   and, with direct feedthrough, report their outputs again: an FMU's follow its inputs, a controller
+   computes its outputs from them, held for its period;
 3. the signal vector is checked for NaN/Inf and recorded;
-4. due FMUs step from t_k over their period. Jacobi: all step from the values of step 2.
-   Gauss-Seidel: in dependency order, each FMU's inputs are refreshed first, so it sees the outputs
-   its predecessors reached at the end of their step. Outputs are published at the tick where they
-   are valid (a slow FMU's outputs appear at its next tick, held in between).
+4. due components that are not discrete step from t_k over their period. Jacobi: all step from the values
+   of step 2. Gauss-Seidel: in dependency order, each one's inputs are refreshed first, so it sees the
+   outputs its predecessors reached at the end of their step. Outputs are published at the tick where they
+   are valid (a slow component's outputs appear at its next tick, held in between).
 
-Step rejection: with algorithm.rollback_min_step_s set, every FMU state is saved before a step; if an
-FMU discards, all due FMUs return to t_k and the step is redone as two halves (sources sampled at the
-half point, values exchanged between the halves), recursively down to the minimum step.
+Step rejection: with algorithm.rollback_min_step_s set, the state of every stepped component is saved before
+a step; if one rejects the step, all due ones return to t_k and the step is redone as two halves (sources
+sampled at the half point, values exchanged between the halves), recursively down to the minimum step.
+
+The compiled inner loop (orchestrator/core.py) takes over when every component is an FMU at the base rate and
+no step may be rejected: it makes the FMI calls of the Python loop, in the same order, from C.
 """
 
 from __future__ import annotations
 
-import ctypes
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from typing import ClassVar, NamedTuple
 
 import numpy as np
 
-from kneecosim.component import Controller, Port
+from kneecosim.component import Component, Controller, Port, TimeSource
 from orchestrator import core
 from orchestrator.errors import RunError
 from orchestrator.interrupt import Interrupted
@@ -35,23 +42,135 @@ from plants.fmu import FmuError
 from plants.fmu_component import FmuComponent
 
 _SOURCE_BLOCK = 4096
-_DISCARD = 2
 _INIT_PASSES = 5
 _PROGRESS_TICKS = 1000
 
 
+class ControllerComponent(Component):
+    """A Controller as the master steps it: a discrete component that computes its outputs when it takes its
+    inputs at one of its ticks (with the simulation time of the tick) and holds them until the next. Its
+    outputs read zero until its first tick."""
+
+    discrete: ClassVar[bool] = True
+
+    def __init__(self, name: str, controller: Controller) -> None:
+        self.name = name
+        self.controller = controller
+        self.inputs, self.outputs = controller.inputs, controller.outputs
+        self.feedthrough = True
+        self._held = np.zeros(len(self.outputs))
+
+    def enter_initialization(self, t0: float, inputs: np.ndarray) -> None:
+        """Reset the controller; it takes inputs from its first tick on."""
+        self.controller.reset()
+        self._held = np.zeros(len(self.outputs))
+
+    def set_inputs(self, t: float, inputs: np.ndarray) -> None:
+        """One controller step at t on a copy of the inputs; its outputs are checked and held."""
+        try:
+            out = np.asarray(self.controller.step(t, inputs.copy()), dtype=float)
+        except Exception as exc:
+            raise RunError(f"controller {self.name} failed at t = {t:.6f} s: {exc.__class__.__name__}: {exc}") from exc
+        if out.shape != (len(self.outputs),):
+            raise RunError(
+                f"controller {self.name} returned {out.shape} values at t = {t:.6f} s, expected {len(self.outputs)}"
+            )
+        self._held = out
+
+    def read_outputs(self) -> np.ndarray:
+        return self._held
+
+    def step(self, t: float, h: float) -> bool:
+        """Nothing happens between ticks: the outputs are held."""
+        return True
+
+    def get_state(self) -> object:
+        """Nothing changes over a step, so nothing to save."""
+        return None
+
+    def set_state(self, state: object) -> None:
+        """Nothing changed over the step."""
+
+
+class Link(NamedTuple):
+    """One connection of a diagram: source.source_port -> target.target_port (a source is a component or a
+    TimeSource)."""
+
+    source: str
+    source_port: str
+    target: str
+    target_port: str
+
+
 @dataclass
-class _Block:
-    """An FMU or controller in the signal graph: where its inputs come from and its outputs go."""
+class Diagram:
+    """What the master runs, from a scenario or built by hand: components in evaluation (dependency) order,
+    their connections, the signal sources and the schedule. The master owns the components: it closes them."""
+
+    components: dict[str, Component]
+    links: list[Link]
+    step_s: float
+    n_steps: int
+    sources: list[TimeSource] = field(default_factory=list)
+    constants: dict[str, dict[str, float]] = field(default_factory=dict)  # values of inputs, by component; others 0
+    periods: dict[str, int] = field(default_factory=dict)  # in base steps, 1 when not listed
+    jacobi: bool = True  # False: Gauss-Seidel
+    rollback_min_step_s: float | None = None  # None: a rejected step stops the run
+
+
+def _close(components: Iterable[Component]) -> None:
+    for comp in components:
+        comp.close()
+
+
+def _constant_inputs(scenario: Scenario, name: str) -> dict[str, float]:
+    ctrl = scenario.controllers.get(name)
+    return scenario.fmus[name].inputs if ctrl is None else ctrl.inputs
+
+
+def diagram_of(scenario: Scenario) -> Diagram:
+    """A scenario's diagram, with its FMUs loaded and its controllers wrapped; RunError naming an FMU that
+    does not load (the ones already loaded are released, as they are when an interrupt comes)."""
+    components: dict[str, Component] = {}
+    stop_time = scenario.n_steps * scenario.spec.step_s
+    try:
+        for name in scenario.order:
+            ctrl = scenario.controllers.get(name)
+            if ctrl is not None:
+                components[name] = ControllerComponent(name, ctrl.controller)
+            else:
+                fmu = scenario.fmus[name]
+                components[name] = FmuComponent(name, fmu.path, fmu.parameters, stop_time=stop_time)
+    except FmuError as exc:
+        _close(components.values())
+        raise RunError(str(exc)) from None
+    except BaseException:
+        _close(components.values())
+        raise
+    return Diagram(
+        components,
+        [Link(c.source, c.source_port, c.target, c.target_port) for c in scenario.connections],
+        scenario.spec.step_s,
+        scenario.n_steps,
+        sources=list(scenario.sources.values()),
+        constants={name: dict(_constant_inputs(scenario, name)) for name in scenario.order},
+        periods=dict(scenario.periods),
+        jacobi=scenario.spec.algorithm.kind == "jacobi",
+        rollback_min_step_s=scenario.spec.algorithm.rollback_min_step_s,
+    )
+
+
+@dataclass
+class _Node:
+    """A component in the signal graph: where its inputs come from and its outputs go."""
 
     name: str
+    component: Component
     period: int
     values: np.ndarray  # input vector, constants pre-filled
     targets: np.ndarray  # positions in `values` that are connected
     sources: np.ndarray  # their indices in the signal vector
     out: slice
-    fmu: FmuComponent | None = None
-    controller: Controller | None = None
     pending: np.ndarray | None = None  # outputs at the end of the running step, published when due
 
     def gather(self, y: np.ndarray) -> np.ndarray:
@@ -86,32 +205,19 @@ class RunResult:
 
 
 class FixedStepMaster:
-    """Runs a validated scenario on a fixed base step."""
+    """Runs a validated scenario, or a hand-built Diagram, on a fixed base step."""
 
-    def __init__(self, scenario: Scenario, use_core: bool = True) -> None:
-        self.scenario = scenario
-        self.h = scenario.spec.step_s
-        self.jacobi = scenario.spec.algorithm.kind == "jacobi"
-        self.min_step = scenario.spec.algorithm.rollback_min_step_s
-        self.sources = list(scenario.sources.values())
-        self.fmus: dict[str, FmuComponent] = {}
-        stop_time = scenario.n_steps * self.h
-        try:
-            for name in scenario.order:
-                fmu = scenario.fmus.get(name)
-                if fmu is not None:
-                    self.fmus[name] = FmuComponent(name, fmu.path, fmu.parameters, stop_time=stop_time)
-        except FmuError as exc:
-            self.close()
-            raise RunError(str(exc)) from None
-        except BaseException:  # an interrupt while FMUs load: release those already loaded
-            self.close()
-            raise
-        # Signal vector layout: every output of every block, in a fixed order.
-        outputs: list[tuple[str, tuple[Port, ...]]] = [(s.name, s.outputs) for s in self.sources]
-        for name in scenario.order:
-            ctrl = scenario.controllers.get(name)
-            outputs.append((name, self.fmus[name].outputs if ctrl is None else ctrl.controller.outputs))
+    def __init__(self, scenario: Scenario | Diagram, use_core: bool = True) -> None:
+        diagram = scenario if isinstance(scenario, Diagram) else diagram_of(scenario)
+        self.components = diagram.components
+        self.fmus = {name: c for name, c in diagram.components.items() if isinstance(c, FmuComponent)}
+        self.h = diagram.step_s
+        self.n_steps = diagram.n_steps
+        self.jacobi = diagram.jacobi
+        self.min_step = diagram.rollback_min_step_s
+        self.sources = diagram.sources
+        # Signal vector layout: every output of every source and component, in a fixed order.
+        outputs = [(s.name, s.outputs) for s in self.sources] + [(n, c.outputs) for n, c in self.components.items()]
         self.layout: dict[str, tuple[tuple[Port, ...], slice]] = {}
         offset = 0
         for name, ports in outputs:
@@ -122,103 +228,66 @@ class FixedStepMaster:
         }
         self.names = {v: k for k, v in self.index.items()}
         self.y = np.zeros(offset)
-        self.blocks = [self._block(name) for name in scenario.order]
-        self.fmu_blocks = [b for b in self.blocks if b.fmu is not None]
+        self.nodes = [self._node(name, comp, diagram) for name, comp in self.components.items()]
+        self.stepped = [node for node in self.nodes if not node.component.discrete]
         self.retries = 0
-        # The compiled loop takes over when only base-rate FMUs run and no step may be rejected.
-        eligible = all(b.fmu is not None and b.period == 1 for b in self.blocks) and self.min_step is None
-        self.core = core.load() if eligible and use_core else None
-        self._core_buffers = self._core_setup() if self.core is not None else None
+        self._core_fmus = [(n, n.component) for n in self.nodes if isinstance(n.component, FmuComponent)]
+        self.core = self._compiled_loop() if use_core else None
 
-    def _block(self, name: str) -> _Block:
-        ctrl = self.scenario.controllers.get(name)
-        inputs = self.fmus[name].inputs if ctrl is None else ctrl.controller.inputs
-        constants = self.scenario.fmus[name].inputs if ctrl is None else ctrl.inputs
-        position = {p.name: k for k, p in enumerate(inputs)}
-        values = np.zeros(len(inputs))
-        for iname, value in constants.items():
+    def _node(self, name: str, comp: Component, diagram: Diagram) -> _Node:
+        position = {p.name: k for k, p in enumerate(comp.inputs)}
+        values = np.zeros(len(comp.inputs))
+        for iname, value in diagram.constants.get(name, {}).items():
             values[position[iname]] = value
         targets, sources = [], []
-        for c in self.scenario.connections:
+        for c in diagram.links:
             if c.target == name:
                 targets.append(position[c.target_port])
                 sources.append(self.index[f"{c.source}.{c.source_port}"])
-        return _Block(
+        return _Node(
             name,
-            self.scenario.periods[name],
+            comp,
+            diagram.periods.get(name, 1),
             values,
             np.array(targets, dtype=int),
             np.array(sources, dtype=int),
             self.layout[name][1],
-            fmu=self.fmus.get(name),
-            controller=None if ctrl is None else ctrl.controller,
         )
 
-    def _core_setup(self) -> core.CoreBuffers:
-        keep: list[np.ndarray] = []
-        fmus = (core.CoreFmu * len(self.fmu_blocks))()
-        for entry, b in zip(fmus, self.fmu_blocks, strict=True):
-            assert b.fmu is not None
-            comp, set_real, get_real, do_step = b.fmu.handle.entry_points()
-            inp, out = b.fmu.input_buffer, b.fmu.output_buffer
-            targets = np.ascontiguousarray(b.targets, dtype=np.int64)
-            sources = np.ascontiguousarray(b.sources, dtype=np.int64)
-            pending = np.zeros(out.size)
-            keep += [targets, sources, pending]
-            entry.component, entry.set_real, entry.get_real, entry.do_step = comp, set_real, get_real, do_step
-            entry.in_vr, entry.n_in, entry.in_values = inp.vr_ptr, inp.size, inp.value_ptr
-            entry.in_targets = core.pointer(targets, ctypes.POINTER(ctypes.c_long))
-            entry.in_sources = core.pointer(sources, ctypes.POINTER(ctypes.c_long))
-            entry.n_conn = targets.size
-            entry.out_vr, entry.n_out, entry.out_offset = out.vr_ptr, out.size, b.out.start
-            entry.feedthrough = int(b.fmu.feedthrough)
-            entry.pending = core.pointer(pending, ctypes.POINTER(ctypes.c_double))
-        return core.CoreBuffers(keep, fmus)
+    def _compiled_loop(self) -> core.CompiledLoop | None:
+        """The compiled loop, when every component is an FMU at the base rate and no step may be rejected
+        (and the loop is built)."""
+        base_rate = [n for n, _ in self._core_fmus if n.period == 1]
+        if len(base_rate) < len(self.nodes) or self.min_step is not None:
+            return None
+        lib = core.load()
+        if lib is None:
+            return None
+        rows = [
+            core.CoreRow(fmu.fmi_endpoints(), node.values, node.targets, node.sources, node.out.start)
+            for node, fmu in self._core_fmus
+        ]
+        return core.CompiledLoop(lib, rows)
 
-    def _core_chunk(self, block: np.ndarray, block_start: int, k: int, k_end: int, record: np.ndarray) -> None:
+    def _core_chunk(
+        self, loop: core.CompiledLoop, block: np.ndarray, block_start: int, k: int, k_end: int, record: np.ndarray
+    ) -> None:
         """Ticks k .. k_end - 1 in the compiled loop; raises like the Python loop would."""
-        assert self.core is not None and self._core_buffers is not None
-        for b in self.fmu_blocks:  # the C loop fills the FMU's own input buffer: start from the constants
-            assert b.fmu is not None
-            b.fmu.input_buffer.values[:] = b.values
-        src = np.ascontiguousarray(block, dtype=np.float64)
-        why = core.CoreFailure()
-        rc = self.core.kc_run(
-            self._core_buffers.fmus,
-            len(self.fmu_blocks),
-            core.pointer(self.y, ctypes.POINTER(ctypes.c_double)),
-            self.y.size,
-            core.pointer(src, ctypes.POINTER(ctypes.c_double)) if src.size else None,
-            src.shape[0] if src.size else 0,
-            src.shape[1] if src.size else 1,
-            block_start,
-            k,
-            k_end,
-            self.scenario.n_steps,
-            self.h,
-            int(self.jacobi),
-            core.pointer(record, ctypes.POINTER(ctypes.c_double)),
-            1,  # every tick: the run's result is full rate, decimation applies to the log
-            ctypes.byref(why),
-        )
-        for b in self.fmu_blocks:  # keep the Python view of the inputs in step with the FMU's
-            assert b.fmu is not None
-            b.values[:] = b.fmu.input_buffer.values
+        rc, why = loop.run(self.y, block, block_start, k, k_end, self.n_steps, self.h, self.jacobi, record)
         if rc == core.OK:
             return
         t = why.tick * self.h
         self._core_tick = int(why.tick)
         if rc == core.NOT_FINITE:
             raise RunError(f"signal {self.names[why.signal]} = {self.y[why.signal]} at t = {t:.6f} s is not finite")
-        b = self.fmu_blocks[why.fmu]
-        assert b.fmu is not None
+        node, fmu = self._core_fmus[why.fmu]
         if rc == core.DISCARD:
             raise RunError(
-                f"{b.name} discarded the step at t = {t:.6f} s (h = {self.h} s); set "
+                f"{node.name} discarded the step at t = {t:.6f} s (h = {self.h} s); set "
                 "algorithm.rollback_min_step_s to let the master retry shorter steps"
             )
         stage = core.STAGES.get(why.stage, "FMI call")
-        raise FmuError(f"{b.name}: {stage} at t = {t:.6f} s failed: {b.fmu.handle.last_message()}")
+        raise FmuError(f"{node.name}: {stage} at t = {t:.6f} s failed: {fmu.last_message()}")
 
     # ---- checks
 
@@ -240,121 +309,101 @@ class FixedStepMaster:
     # ---- one tick
 
     def _evaluate(self, k: int, t: float) -> None:
-        """Step 2 of the module docstring: due blocks take their inputs, in dependency order."""
-        for b in self.blocks:
-            if k % b.period:
+        """Step 2 of the module docstring: due components take their inputs, in dependency order."""
+        for node in self.nodes:
+            if k % node.period:
                 continue
-            if b.fmu is not None:
-                if b.pending is not None:
-                    self.y[b.out] = b.pending
-                b.fmu.set_inputs(b.gather(self.y))
-                if b.fmu.feedthrough:
-                    self.y[b.out] = b.fmu.read_outputs()
-            else:
-                assert b.controller is not None
-                try:
-                    out = np.asarray(b.controller.step(t, b.gather(self.y).copy()), dtype=float)
-                except Exception as exc:
-                    raise RunError(
-                        f"controller {b.name} failed at t = {t:.6f} s: {exc.__class__.__name__}: {exc}"
-                    ) from exc
-                if out.shape != (b.out.stop - b.out.start,):
-                    raise RunError(
-                        f"controller {b.name} returned {out.shape} values at t = {t:.6f} s, expected "
-                        f"{b.out.stop - b.out.start}"
-                    )
-                self.y[b.out] = out
+            if node.pending is not None:
+                self.y[node.out] = node.pending
+            node.component.set_inputs(t, node.gather(self.y))
+            if node.component.feedthrough:
+                self.y[node.out] = node.component.read_outputs()
 
-    def _step_fmus(self, due: list[_Block], t: float, h_base: float, depth: int = 0) -> None:
-        """Step 4: advance the due FMUs over their periods (all equal to h_base * period)."""
-        states = [b.fmu.handle.get_state() for b in due] if self.min_step is not None else None  # type: ignore[union-attr]
+    def _step(self, due: list[_Node], t: float, h_base: float, depth: int = 0) -> None:
+        """Step 4: advance the due components over their periods (all equal to h_base * period)."""
+        states = [node.component.get_state() for node in due] if self.min_step is not None else None
         try:
-            discarded = None
-            for b in due:
-                assert b.fmu is not None
+            rejected = None
+            for node in due:
                 if not self.jacobi and depth == 0:
-                    b.fmu.set_inputs(b.gather(self.y))
-                if b.fmu.handle.do_step(t, b.period * h_base) == _DISCARD:
-                    discarded = b
+                    node.component.set_inputs(t, node.gather(self.y))
+                if not node.component.step(t, node.period * h_base):
+                    rejected = node
                     break
-                out = b.fmu.read_outputs()
-                if b.period == 1 and not self.jacobi:
-                    self.y[b.out] = out  # Gauss-Seidel: successors see the new values
-                b.pending = out.copy()
-            if discarded is None:
+                out = node.component.read_outputs()
+                if node.period == 1 and not self.jacobi:
+                    self.y[node.out] = out  # Gauss-Seidel: successors see the new values
+                node.pending = out.copy()
+            if rejected is None:
                 return
-            if self.min_step is None:
+            if self.min_step is None or states is None:  # (states are saved exactly when min_step is set)
                 raise RunError(
-                    f"{discarded.name} discarded the step at t = {t:.6f} s (h = {h_base} s); set "
+                    f"{rejected.name} discarded the step at t = {t:.6f} s (h = {h_base} s); set "
                     "algorithm.rollback_min_step_s to let the master retry shorter steps"
                 )
-            assert states is not None
-            for b, state in zip(due, states, strict=True):
-                b.fmu.handle.set_state(state)  # type: ignore[union-attr]
+            for node, state in zip(due, states, strict=True):
+                node.component.set_state(state)
             half = 0.5 * h_base
             if half < self.min_step:
                 raise RunError(
-                    f"{discarded.name} still discards at t = {t:.6f} s with h = {h_base} s; the "
+                    f"{rejected.name} still discards at t = {t:.6f} s with h = {h_base} s; the "
                     f"minimum step is {self.min_step} s"
                 )
             self.retries += 1
             self._half_steps(due, t, half, depth)
         finally:
             if states is not None:
-                for b, state in zip(due, states, strict=True):
-                    b.fmu.handle.free_state(state)  # type: ignore[union-attr]
+                for node, state in zip(due, states, strict=True):
+                    node.component.free_state(state)
 
-    def _half_steps(self, due: list[_Block], t: float, half: float, depth: int) -> None:
-        """Redo a rejected step as two halves, exchanging values between them."""
+    def _half_steps(self, due: list[_Node], t: float, half: float, depth: int) -> None:
+        """Redo a rejected step as two halves, exchanging values between them. Each component's second half
+        starts halfway through its own period, so components of different periods due at one tick (tick 0)
+        take their second halves group by group, in dependency order."""
         saved_y = self.y.copy()
-        for j in range(2):
-            t_j = t + j * half * due[0].period
-            if j == 1:
-                for b in due:
-                    self.y[b.out] = b.pending
-                if self.sources:
-                    n_src = sum(len(s.outputs) for s in self.sources)
-                    self.y[:n_src] = np.concatenate([s.sample(np.array([t_j]))[:, 0] for s in self.sources])
-                for b in due:  # as at a tick: inputs in dependency order, feedthrough outputs refreshed
-                    assert b.fmu is not None
-                    b.fmu.set_inputs(b.gather(self.y))
-                    if b.fmu.feedthrough:
-                        self.y[b.out] = b.fmu.read_outputs()
-            self._step_fmus(due, t_j, half, depth + 1)
+        self._step(due, t, half, depth + 1)
+        for node in due:
+            self.y[node.out] = node.pending
+        for period in dict.fromkeys(node.period for node in due):
+            group = [node for node in due if node.period == period]
+            t_mid = t + half * period
+            if self.sources:
+                n_src = sum(len(s.outputs) for s in self.sources)
+                self.y[:n_src] = np.concatenate([s.sample(np.array([t_mid]))[:, 0] for s in self.sources])
+            for node in group:  # as at a tick: inputs in dependency order, feedthrough outputs refreshed
+                node.component.set_inputs(t_mid, node.gather(self.y))
+                if node.component.feedthrough:
+                    self.y[node.out] = node.component.read_outputs()
+            self._step(group, t_mid, half, depth + 1)
         self.y[:] = saved_y
 
     # ---- the run
 
     def _initialize(self) -> None:
-        """Initialize connected FMUs on consistent values at t = 0: all enter initialization mode, then
-        inputs and outputs are exchanged in dependency order until nothing changes (a few passes: an
-        FMU whose initial state comes from an input, such as a cuff starting relaxed on the knee,
-        needs its neighbour's initial outputs), then all leave it. Controllers are reset."""
-        for b in self.blocks:
-            if b.fmu is not None:
-                b.fmu.enter_initialization(0.0, b.gather(self.y))
-                self.y[b.out] = b.fmu.read_outputs()
-            else:
-                assert b.controller is not None
-                b.controller.reset()
+        """Initialize connected components on consistent values at t = 0: all enter initialization, then the
+        stepped ones exchange inputs and outputs in dependency order until nothing changes (a few passes: an
+        FMU whose initial state comes from an input, such as a coupling that starts relaxed between two
+        bodies, needs its neighbour's initial outputs), then all leave it. Discrete ones (controllers) are
+        reset, their outputs zero."""
+        for node in self.nodes:
+            node.component.enter_initialization(0.0, node.gather(self.y))
+            self.y[node.out] = node.component.read_outputs()
         for _ in range(_INIT_PASSES):
             before = self.y.copy()
-            for b in self.fmu_blocks:
-                assert b.fmu is not None
-                b.fmu.set_inputs(b.gather(self.y))
-                self.y[b.out] = b.fmu.read_outputs()
+            for node in self.stepped:
+                node.component.set_inputs(0.0, node.gather(self.y))
+                self.y[node.out] = node.component.read_outputs()
             if np.array_equal(before, self.y):
                 break
-        for b in self.fmu_blocks:
-            assert b.fmu is not None
-            b.fmu.exit_initialization()
-            self.y[b.out] = b.fmu.read_outputs()
+        for node in self.nodes:
+            node.component.exit_initialization()
+            self.y[node.out] = node.component.read_outputs()
 
     # ---- the run loops
 
     def _refill(self, st: _RunState, k: int) -> None:
         """Sample the sources for the block of ticks from k on, noting its first non-finite value."""
-        n, h = self.scenario.n_steps, self.h
+        n, h = self.n_steps, self.h
         ticks = np.arange(k, min(k + _SOURCE_BLOCK, n + 1))
         st.block_start = k
         if self.sources:
@@ -363,10 +412,10 @@ class FixedStepMaster:
         else:
             st.block, st.pending = np.zeros((0, ticks.size)), None
 
-    def _run_compiled(self, st: _RunState, progress: Callable[[int], None] | None) -> None:
+    def _run_compiled(self, loop: core.CompiledLoop, st: _RunState, progress: Callable[[int], None] | None) -> None:
         """The compiled loop: one chunk per source block, cut short at a non-finite source value (raised
         once the ticks before it have run)."""
-        n = self.scenario.n_steps
+        n = self.n_steps
         while st.k <= n:
             if st.k - st.block_start >= st.block.shape[1]:
                 self._refill(st, st.k)
@@ -379,7 +428,7 @@ class FixedStepMaster:
                 self._initialize()
             if st.k < k_end:
                 st.chunk_end = k_end  # a signal is handled only once the compiled chunk has returned
-                self._core_chunk(st.block, st.block_start, st.k, k_end, st.record)
+                self._core_chunk(loop, st.block, st.block_start, st.k, k_end, st.record)
                 st.chunk_end = None
             st.k = k_end
             if progress is not None:
@@ -389,7 +438,7 @@ class FixedStepMaster:
 
     def _python_tick(self, st: _RunState, k: int, progress: Callable[[int], None] | None) -> None:
         """One tick of the Python loop: steps 1-4 of the module docstring (the last tick is only recorded)."""
-        n, h = self.scenario.n_steps, self.h
+        n, h = self.n_steps, self.h
         t = k * h
         if k - st.block_start >= st.block.shape[1]:
             self._refill(st, k)
@@ -406,36 +455,36 @@ class FixedStepMaster:
             return
         if progress is not None and k % _PROGRESS_TICKS == 0:
             progress(k)
-        due = [b for b in self.fmu_blocks if k % b.period == 0]
-        self._step_fmus(due, t, h)
-        for b in due:
-            if b.period == 1:
-                self.y[b.out] = b.pending
-                b.pending = None
+        due = [node for node in self.stepped if k % node.period == 0]
+        self._step(due, t, h)
+        for node in due:
+            if node.period == 1:
+                self.y[node.out] = node.pending
+                node.pending = None
 
     def _failed(self, st: _RunState, exc: FmuError | RunError) -> str:
         """Keep the ticks recorded before the failure (the compiled loop reports its own tick) and return
         the message."""
         if self.core is not None:
-            st.k = min(self._core_tick, self.scenario.n_steps) if self._core_tick else st.k
+            st.k = min(self._core_tick, self.n_steps) if self._core_tick else st.k
         st.record = st.record[: st.k]
         return str(exc)
 
     def _interrupted_at(self, st: _RunState) -> float:
         """The time an interrupt stopped the run: the tick reached, or the end of the compiled chunk that
         was running (the signal is handled only once it has returned)."""
-        return min(st.chunk_end if st.chunk_end is not None else st.k, self.scenario.n_steps) * self.h
+        return min(st.chunk_end if st.chunk_end is not None else st.k, self.n_steps) * self.h
 
     def run(self, progress: Callable[[int], None] | None = None) -> RunResult:
         """Step the whole run, recording every tick (metrics need the full rate; recording.decimation
         thins only what is written). `progress(k)` is told the tick reached now and then."""
-        n, h = self.scenario.n_steps, self.h
+        n, h = self.n_steps, self.h
         st = _RunState(np.zeros((n + 1, self.y.size)), np.zeros((0, 0)), sum(len(s.outputs) for s in self.sources))
         error: str | None = None
         self._core_tick = 0
         try:
             if self.core is not None:
-                self._run_compiled(st, progress)
+                self._run_compiled(self.core, st, progress)
             else:
                 for k in range(n + 1):
                     st.k = k
@@ -451,16 +500,15 @@ class FixedStepMaster:
         times = np.arange(st.record.shape[0]) * h
         channels = {name: (ports, st.record[:, sl]) for name, (ports, sl) in self.layout.items()}
         calculated = {} if error else {name: c.calculated_parameters() for name, c in self.fmus.items()}
-        # steps_done: base steps completed (equal to scenario.n_steps unless the run stopped early).
+        # steps_done: base steps completed (equal to the diagram's n_steps unless the run stopped early).
         return RunResult(times, channels, calculated, k, error, self.retries)
 
     def close(self) -> None:
-        for comp in self.fmus.values():
-            comp.close()
+        _close(self.components.values())
 
 
-def run_master(scenario: Scenario, progress: Callable[[int], None] | None = None) -> RunResult:
-    """Run a scenario in memory (no files) and release its FMUs, however the run ends."""
+def run_master(scenario: Scenario | Diagram, progress: Callable[[int], None] | None = None) -> RunResult:
+    """Run a scenario (or diagram) in memory (no files) and release its components, however the run ends."""
     master = FixedStepMaster(scenario)
     try:
         return master.run(progress)
