@@ -25,6 +25,8 @@ from kneecosim.component import Controller, Parameter, Port
 from orchestrator import paths, scenario_schema
 from orchestrator.controller_loader import ControllerRefError, resolve_class
 from orchestrator.errors import KneecosimError, did_you_mean, one_line
+from orchestrator.plugins import registry
+from orchestrator.scenario_schema import scenario_model
 from plants.fmu import VariableInfo
 from plants.fmu import describe as describe_variables
 from plants.fmu_archive import FmuArchiveError, check_fmu_archive, required_inputs
@@ -71,6 +73,8 @@ class Catalog:
     component_kinds: list[Entry]
     signal_types: list[Entry]
     metric_kinds: list[Entry]
+    duration_units: list[Entry] = field(default_factory=list)
+    plot_keys: list[Entry] = field(default_factory=list)  # the plug-ins' plot decorations
     problems: list[str] = field(default_factory=list)  # modules that could not be imported
 
 
@@ -203,13 +207,30 @@ def controller_classes() -> tuple[dict[str, type[Controller]], list[str]]:
 
 
 def union_members(union: Any) -> list[tuple[str, type[BaseModel]]]:
-    """(tag, model) of each member of a discriminated union of the schema, in declaration order."""
-    members, spec = get_args(union)
-    key = spec.discriminator
+    """(tag, model) of each member of a discriminated union of the schema (or of its one model), in
+    declaration order."""
+    if isinstance(union, type) and issubclass(union, BaseModel):
+        members, key = (union,), next(k for k in ("kind", "type") if k in union.model_fields)
+    else:
+        args = get_args(union)
+        spec = args[1] if len(args) == 2 else None
+        if getattr(spec, "discriminator", None) is None:
+            return []  # no member registered (a metric list no plug-in fills)
+        members, key = get_args(args[0]), spec.discriminator
     out: list[tuple[str, type[BaseModel]]] = []
-    for model in get_args(members):
+    for model in members:
         out.extend((str(tag), model) for tag in get_args(model.model_fields[key].annotation))
     return out
+
+
+def scenario_unions() -> dict[str, Any]:
+    """The tagged unions of the scenario format with the plug-ins' kinds: components, signals, metrics."""
+    model = scenario_model(registry())
+    return {
+        "components": get_args(model.model_fields["components"].annotation)[1],
+        "signals": scenario_schema.Signal,
+        "metrics": get_args(model.model_fields["metrics"].annotation)[0],
+    }
 
 
 def _kind_entries(union: Any) -> list[Entry]:
@@ -225,12 +246,21 @@ def _kind_entries(union: Any) -> list[Entry]:
 def catalog() -> Catalog:
     """Built and unbuilt FMUs, controllers, component kinds, signal types and metric kinds."""
     classes, problems = controller_classes()
+    unions = scenario_unions()
     return Catalog(
         fmus=fmu_entries(),
         controllers=[Entry(ref, summary_of(_own_doc(cls))) for ref, cls in sorted(classes.items())],
-        component_kinds=_kind_entries(scenario_schema.ComponentConfig),
-        signal_types=_kind_entries(scenario_schema.Signal),
-        metric_kinds=_kind_entries(scenario_schema.Metric),
+        component_kinds=_kind_entries(unions["components"]),
+        signal_types=_kind_entries(unions["signals"]),
+        metric_kinds=_kind_entries(unions["metrics"]),
+        duration_units=[
+            Entry(name, f"1 {u.unit.singular} of {u.unit.needs} (plug-in {u.plugin})")
+            for name, u in registry().duration_units.items()
+        ],
+        plot_keys=[
+            Entry(name, f"{(d.decoration.note.strip('; ') or 'a decoration')} (plug-in {d.plugin})")
+            for name, d in registry().plot_decorations.items()
+        ],
         problems=problems,
     )
 
@@ -245,7 +275,7 @@ def split_source(description: str) -> tuple[str, str]:
 
 
 def group_by_connector(names: Sequence[str]) -> list[str]:
-    """Names with each connector prefix ('knee.' of 'knee.phi') kept together, groups in order of first
+    """Names with each connector prefix ('flange.' of 'flange.phi') kept together, groups in order of first
     appearance and members in declaration order, as the connectors of a Modelica component read."""
     groups: dict[str, list[str]] = {}
     for name in names:
@@ -505,6 +535,12 @@ def format_catalog(c: Catalog) -> str:
     lines += _entries("signal types  (kind: signals; outputs: {NAME: {type: TYPE, unit: ...}})", c.signal_types)
     lines.append("")
     lines += _entries("metric kinds  (metrics: [{kind: KIND, name: ...}])", c.metric_kinds)
+    lines.append("")
+    units = "duration units  (duration: {UNIT: n}; a window UNIT: [first, last] on plots and metrics)"
+    lines += _entries(units, [Entry("seconds", "the engine's own"), *c.duration_units])
+    if c.plot_keys:
+        lines.append("")
+        lines += _entries("plot decorations  (plots: [{name: ..., KEY: VALUE}])", c.plot_keys)
     if c.problems:
         lines.append("")
         lines.extend(f"note: {p}" for p in c.problems)

@@ -100,7 +100,8 @@ def controllers_option(p: argparse.ArgumentParser) -> None:
 
 
 def parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="kneecosim", description="Co-simulation of knee assistive devices.")
+    description = "Modelica-style co-simulation: C FMUs and Python controllers on one fixed-step master."
+    p = argparse.ArgumentParser(prog="kneecosim", description=description)
     sub = p.add_subparsers(dest="command", required=True)
     b = sub.add_parser("build", help="compile every FMU into fmus/dist/ (skips what is up to date)")
     b.add_argument("-v", "--verbose", action="store_true", help="show the compiler output")

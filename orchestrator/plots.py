@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 
 import matplotlib
@@ -10,6 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+from kneecosim.extension import PlotDecoration, window_mask
 from orchestrator.scenario_schema import PlotSpec
 
 
@@ -19,11 +21,20 @@ def _scaled(spec: PlotSpec, name: str, signals: dict[str, np.ndarray], units: di
     return signals[name] * (np.degrees(1.0) if converted else 1.0)
 
 
-def _shade_stance(ax: plt.Axes, times_s: np.ndarray, stance: np.ndarray) -> None:
-    """Grey spans where the gait reference is in stance (heel strike to toe-off)."""
-    edges = np.flatnonzero(np.diff(np.r_[0, stance.astype(np.int8), 0]))
-    for start, stop in zip(edges[::2], edges[1::2], strict=True):
-        ax.axvspan(times_s[start], times_s[stop - 1], color="0.85", alpha=0.5, linewidth=0)
+class _Windowed(Mapping[str, np.ndarray]):
+    """The signals cut to the plot's window, each only when a decoration reads it."""
+
+    def __init__(self, signals: Mapping[str, np.ndarray], window: np.ndarray) -> None:
+        self._signals, self._window = signals, window
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self._signals[name][self._window]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._signals)
+
+    def __len__(self) -> int:
+        return len(self._signals)
 
 
 def plot_signals(
@@ -32,14 +43,19 @@ def plot_signals(
     signals: dict[str, np.ndarray],
     units: dict[str, str],
     path: Path,
-    stride_s: float | None = None,
+    unit_s: Mapping[str, float | None] | None = None,
+    decorations: Mapping[str, PlotDecoration] | None = None,
 ) -> None:
-    """Signals against time: one panel (with the difference of two signals below) or several panels."""
+    """Signals against time: one panel (with the difference of two signals below) or several panels, over the
+    plot's window (a key named after its duration unit, `unit_s` seconds each) with its decorations drawn."""
     window = np.ones(times_s.size, dtype=bool)
-    if spec.strides is not None and stride_s is not None:
-        lo, hi = spec.strides
-        window = (times_s >= lo * stride_s - 1e-12) & (times_s <= hi * stride_s + 1e-12)
+    for unit, per in (unit_s or {}).items():
+        if isinstance(getattr(spec, unit, None), tuple) and per is not None:
+            window = window_mask(getattr(spec, unit), times_s, per)
+    set_keys = {key: d for key, d in (decorations or {}).items() if getattr(spec, key, None) is not None}
+    used = {key: (d, getattr(spec, key)) for key, d in set_keys.items()}
     t = times_s[window]
+    shown = _Windowed(signals, window)
     two = bool(spec.signals) and len(spec.signals) == 2
     panels = spec.panels or [spec.signals]
     rows = len(panels) + (1 if two else 0)
@@ -49,8 +65,8 @@ def plot_signals(
         for name in spec.all_signals
     }
     for ax, panel in zip(axes[:, 0], panels, strict=False):
-        if spec.shade_stance is not None:
-            _shade_stance(ax, t, signals[f"{spec.shade_stance}.stance"][window] > 0.5)
+        for decoration, value in used.values():
+            decoration.draw(ax, t, shown, value)
         for name in panel:
             ax.plot(t, _scaled(spec, name, signals, units)[window], label=name, linewidth=1.0)
         ax.set_ylabel(f"[{unit_of[panel[0]]}]")
@@ -63,7 +79,7 @@ def plot_signals(
         axes[-1, 0].plot(t, err, color="tab:red", linewidth=0.8)
         axes[-1, 0].set_ylabel(f"{a.split('.')[0]} − {b.split('.')[0]} [{unit_of[a]}]")
         axes[-1, 0].grid(True, alpha=0.3)
-    axes[-1, 0].set_xlabel("simulation time [s]" + ("; grey: reference stance" if spec.shade_stance else ""))
+    axes[-1, 0].set_xlabel("simulation time [s]" + "".join(d.note for d, _ in used.values()))
     fig.tight_layout()
     fig.savefig(path, dpi=110, metadata={"Software": None})
     plt.close(fig)

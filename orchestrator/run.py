@@ -23,13 +23,12 @@ import yaml
 from kneecosim.component import Port
 from orchestrator.errors import RunError
 from orchestrator.master import RunResult, run_master
-from orchestrator.metrics import evaluate, write_phase_table
+from orchestrator.metrics import RunData
 from orchestrator.plots import plot_signals
+from orchestrator.plugins import registry
 from orchestrator.recording import Recorder
 from orchestrator.result_folder import claim
 from orchestrator.scenario import Scenario
-from orchestrator.scenario_schema import GaitPhaseRmseMetric
-from orchestrator.sources import GaitSource
 
 #: Runs shorter than this (wall time) show no progress bar.
 PROGRESS_DELAY_S = 2.0
@@ -50,10 +49,20 @@ def _signals(result: RunResult) -> dict[str, np.ndarray]:
     }
 
 
-def _stride_s(scenario: Scenario) -> float | None:
-    """Stride duration of the scenario's (first) gait reference, the unit of stride windows."""
-    gaits = [s for s in scenario.sources.values() if isinstance(s, GaitSource)]
-    return gaits[0].stride_s if gaits else None
+def _run_data(scenario: Scenario, result: RunResult) -> RunData:
+    """The full-rate run as metric kinds see it."""
+    return RunData(result.times_s, _signals(result), scenario.unit_seconds)
+
+
+def _source_sections(scenario: Scenario) -> dict[str, dict[str, dict[str, object]]]:
+    """summary.json's section of each source kind that asks for one: source name -> its summary()."""
+    sections: dict[str, dict[str, dict[str, object]]] = {}
+    for kind_name, kind in registry().source_kinds.items():
+        if kind.summary_section:
+            sections[kind.summary_section] = {
+                name: src.summary() for name, src in scenario.sources.items() if scenario.kinds[name] == kind_name
+            }
+    return sections
 
 
 def _json_numbers(values: dict[str, dict[str, float]]) -> dict[str, dict[str, float | str]]:
@@ -74,27 +83,14 @@ def _summary(scenario: Scenario, result: RunResult) -> dict[str, Any]:
         "duration_s": scenario.n_steps * spec.step_s,
         "metrics": {},
         "calculated_parameters": _json_numbers(result.calculated),
-        "gait": {
-            name: {
-                "trial": src.reference.trial.name,
-                "side": src.reference.trial.side,
-                "mass_kg": src.mass_kg,
-                "stride_s": src.stride_s,
-                "speed_m_s": src.speed_m_s,
-                "toe_off_fraction": src.reference.toe_off_fraction,
-                "closure_mismatch": src.reference.closure_mismatch,
-                "nan_force_rows_as_no_contact": dict(src.reference.trial.nan_force_rows),
-            }
-            for name, src in scenario.sources.items()
-            if isinstance(src, GaitSource)
-        },
+        **_source_sections(scenario),
     }
     if result.error is not None:
         return summary
-    signals, stride_s = _signals(result), _stride_s(scenario)
-    summary["metrics_undefined"] = {}  # metric entry -> why it is null (empty window or phase, no stride)
+    run = _run_data(scenario, result)
+    summary["metrics_undefined"] = {}  # metric entry -> why it is null (an empty window, ...)
     for metric in spec.metrics:
-        computed = evaluate(metric, result.times_s, signals, stride_s)
+        computed = metric.evaluate(run)
         summary["metrics"].update(computed.values)
         summary["metrics_undefined"].update(computed.undefined)
     return summary
@@ -142,12 +138,13 @@ def _write(scenario: Scenario, result: RunResult, folder: Path) -> dict[str, Any
     text = json.dumps(summary, indent=2, sort_keys=True, allow_nan=False) + "\n"  # NaN is not JSON
     (folder / "summary.json").write_text(text, encoding="utf-8")
     if result.error is None:
-        signals, stride_s = _signals(result), _stride_s(scenario)
+        signals = _signals(result)
         for metric in scenario.spec.metrics:
-            if isinstance(metric, GaitPhaseRmseMetric):
-                write_phase_table(metric, summary["metrics"], folder / f"{metric.name}.csv")
+            metric.write(summary["metrics"], folder)
+        decorations = {key: d.decoration for key, d in registry().plot_decorations.items()}
         for plot in scenario.spec.plots:
-            plot_signals(plot, result.times_s, signals, scenario.port_units, folder / f"{plot.name}.png", stride_s)
+            path = folder / f"{plot.name}.png"
+            plot_signals(plot, result.times_s, signals, scenario.port_units, path, scenario.unit_seconds, decorations)
     host = {"python": sys.version.split()[0], "platform": platform.platform(), "machine": platform.machine()}
     (folder / "host.json").write_text(json.dumps(host, indent=2) + "\n", encoding="utf-8")
     return summary

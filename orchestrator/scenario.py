@@ -23,27 +23,25 @@ from typing import Any
 import yaml
 from pydantic import ValidationError
 
-from kneecosim.component import Controller
-from kneecosim.gait import GaitDataError, GaitReference, load_wbds_trial, lookup_trial, trial_paths
+from kneecosim.component import Controller, TimeSource
+from kneecosim.extension import SourceConfig
 from orchestrator import paths
 from orchestrator.controller_loader import ControllerRefError, check_folders, resolve_class
 from orchestrator.errors import ScenarioError, did_you_mean
 from orchestrator.fmu_values import check_value, variable_hint
+from orchestrator.plugins import Registry, registry
 from orchestrator.result_folder import check_inside
 from orchestrator.scenario_schema import (
     ComponentConfig,
     ControllerConfig,
     FmuConfig,
     FromSource,
-    GaitReferenceConfig,
-    SaturationMetric,
     ScenarioFile,
-    SignalSourceConfig,
     parse_connection,
+    scenario_model,
 )
-from orchestrator.scenario_windows import check_windows
+from orchestrator.scenario_windows import LoadContext, check_unit_defined, check_windows
 from orchestrator.schema_errors import data_loc, schema_problem
-from orchestrator.sources import GaitSource, SignalSource
 from orchestrator.yaml_lines import line_of, load_with_lines, read_text_file
 from plants.fmu import FmuError, VariableInfo, calculated_parameter_values, describe
 from plants.fmu_archive import FmuArchiveError, check_fmu_archive, fmu_inputs, required_inputs
@@ -83,7 +81,7 @@ class Scenario:
     file: Path
     spec: ScenarioFile
     text: str
-    sources: dict[str, GaitSource | SignalSource]
+    sources: dict[str, TimeSource]
     fmus: dict[str, ResolvedFmu]
     connections: list[Connection]
     n_steps: int
@@ -93,6 +91,8 @@ class Scenario:
     periods: dict[str, int] = field(default_factory=dict)  # FMU and controller periods in base steps
     order: list[str] = field(default_factory=list)  # evaluation order of FMUs and controllers
     output_origin: str = "--out"  # what chose output_dir (option or file:line: field), for messages
+    kinds: dict[str, str] = field(default_factory=dict)  # source name -> its component kind
+    unit_seconds: dict[str, float | None] = field(default_factory=dict)  # seconds per duration unit (None: undefined)
 
 
 class _Checker:
@@ -141,7 +141,8 @@ def _fmu_input_names(comp: dict[str, Any], file: str) -> list[str]:
 
 def apply_overrides(data: dict[str, Any], overrides: list[str], file: str = "--set") -> dict[str, Any]:
     """Apply `--set` overrides: `comp.param=v` (parameter or constant input), or any key path;
-    `duration.seconds` and `duration.strides` each replace the other (a run has one length)."""
+    `duration.seconds` and `duration.<unit>` of a registered duration unit each replace the other (a run has
+    one length)."""
     data = copy.deepcopy(data)
     for text in overrides:
         keys, value = _parse_override(text, file)
@@ -167,8 +168,11 @@ def apply_overrides(data: dict[str, Any], overrides: list[str], file: str = "--s
                 raise ScenarioError(file, f"--set {'.'.join(keys)}", f"{where} is not a mapping, so it has no keys")
             node = node[key]
         node[keys[-1]] = value
-        if len(keys) == 2 and keys[0] == "duration" and keys[1] in ("seconds", "strides"):
-            node.pop("strides" if keys[1] == "seconds" else "seconds", None)  # one run length replaces the other
+        lengths = ("seconds", *registry().duration_units)
+        if len(keys) == 2 and keys[0] == "duration" and keys[1] in lengths:
+            for other in lengths:  # one run length replaces the other
+                if other != keys[1]:
+                    node.pop(other, None)
     return data
 
 
@@ -187,33 +191,6 @@ def _resolve_file(scenario_dir: Path, text: str) -> Path:
     except RuntimeError:  # ~user that does not exist
         path = Path(text)
     return path if path.is_absolute() else scenario_dir / path
-
-
-def _build_source(name: str, cfg: GaitReferenceConfig, chk: _Checker, base: Path) -> GaitSource:
-    spec = cfg.trial
-    where: tuple[object, ...] = ("components", name, "trial")
-    try:
-        if spec.subject is not None and spec.trial is not None:
-            info = lookup_trial(spec.subject, spec.trial)
-            ang, knt = trial_paths(spec.subject, spec.trial)
-            mass = spec.mass_kg if spec.mass_kg is not None else info.mass_kg
-            stride = spec.stride_s if spec.stride_s is not None else info.stride_s
-            height = spec.height_m if spec.height_m is not None else info.height_m
-            speed = spec.speed_m_s if spec.speed_m_s is not None else info.speed_m_s
-            label = f"{spec.subject}{spec.trial}"
-        else:
-            assert spec.ang is not None and spec.knt is not None and spec.mass_kg is not None
-            assert spec.stride_s is not None
-            ang, knt = _resolve_file(base, spec.ang), _resolve_file(base, spec.knt)
-            for key, p in (("ang", ang), ("knt", knt)):
-                if not p.is_file():
-                    raise chk.fail((*where, key), f"file '{p}' does not exist")
-            mass, stride, height, speed = spec.mass_kg, spec.stride_s, spec.height_m, spec.speed_m_s
-            label = ang.name.removesuffix("ang.txt")
-        trial = load_wbds_trial(ang, knt, mass_kg=mass, stride_s=stride, side=spec.side, name=label)
-    except GaitDataError as exc:
-        raise chk.fail(where, str(exc)) from None
-    return GaitSource(name, GaitReference(trial, start_phase=cfg.start_phase), height_m=height, speed_m_s=speed)
 
 
 def derived_seed(scenario_seed: int, component: str) -> int:
@@ -241,13 +218,13 @@ def _resolve_fmu(
     cfg: FmuConfig,
     chk: _Checker,
     base: Path,
-    sources: dict[str, GaitSource | SignalSource],
+    sources: dict[str, TimeSource],
     scenario_seed: int = 0,
     values: _LoadValues | None = None,
 ) -> ResolvedFmu:
     """An FMU component with its file checked and its parameters and constant inputs resolved; a parameter
-    written {from: ...} takes a gait source's mass_kg / height_m or an already resolved FMU component's
-    parameter or calculated parameter (_LoadValues.value)."""
+    written {from: ...} takes a source's value or an already resolved FMU component's parameter or
+    calculated parameter (_LoadValues.value)."""
     path = _fmu_file(cfg.fmu, base)
     if path is None:
         raise chk.fail(
@@ -331,15 +308,15 @@ class _LoadValues:
     """What a {from: <component>.<name>} may name at load time: the resolved FMU components and the
     sources; calculated parameters are evaluated once per FMU component."""
 
-    def __init__(self, fmus: dict[str, ResolvedFmu], sources: dict[str, GaitSource | SignalSource]) -> None:
+    def __init__(self, fmus: dict[str, ResolvedFmu], sources: dict[str, TimeSource]) -> None:
         self.fmus = fmus
         self.sources = sources
         self._calculated: dict[str, dict[str, float]] = {}
 
     def value(self, chk: _Checker, where: tuple[object, ...], ref: FromSource) -> float:
         """An FMU component's parameter (its scenario value, else its start value), its calculated parameter
-        (the FMU initialized with the scenario's parameters and constant inputs), or a gait source's
-        mass_kg / height_m; a one-line error naming what may be named otherwise."""
+        (the FMU initialized with the scenario's parameters and constant inputs), or a value a source offers
+        (TimeSource.values); a one-line error naming what may be named otherwise."""
         comp, name = ref.from_.split(".", 1)
         fmu = self.fmus.get(comp)
         if fmu is not None:
@@ -362,16 +339,19 @@ class _LoadValues:
                     raise chk.fail(where, f"'{ref.from_}' cannot be evaluated: {exc}") from None
             return self._calculated[comp][name]
         source = self.sources.get(comp)
-        if isinstance(source, GaitSource) and name in ("mass_kg", "height_m"):
-            value = getattr(source, name)
+        offered = source.values() if source is not None else {}
+        if name in offered:
+            value = offered[name]
             if value is None:
-                raise chk.fail(where, f"'{comp}' has no {name} for this trial; give the value explicitly")
+                raise chk.fail(where, f"'{comp}' has no {name} for its data; give the value explicitly")
             return float(value)
-        hint = did_you_mean(comp, [*self.fmus, *self.sources])
+        names = list(offered) if source is not None else [*self.fmus, *self.sources]
+        hint = did_you_mean(name if source is not None else comp, names)
+        values = [f"{n}.{v}" for n, s in self.sources.items() for v in s.values()]
         raise chk.fail(
             where,
-            f"'{ref.from_}' names no value{hint}; allowed: <fmu component>.<parameter or calculated parameter>, "
-            "<gait source>.mass_kg, .height_m",
+            f"'{ref.from_}' names no value{hint}; allowed: <fmu component>.<parameter or calculated parameter>"
+            + "".join(f", {v}" for v in values),
         )
 
 
@@ -412,16 +392,18 @@ def _resolve_controller(
     return ResolvedController(name, controller, constants, 1)
 
 
-def _metric_limits(chk: _Checker, spec: ScenarioFile, values: _LoadValues) -> ScenarioFile:
-    """The spec with each saturation limit written {from: ...} replaced by the number it names (which the
-    metric uses and scenario.resolved.yaml shows)."""
+def _metric_values(chk: _Checker, spec: ScenarioFile, values: _LoadValues) -> ScenarioFile:
+    """The spec with every metric field written {from: ...} replaced by the number it names (which the metric
+    uses and scenario.resolved.yaml shows)."""
     metrics = list(spec.metrics)
     for k, metric in enumerate(metrics):
-        if isinstance(metric, SaturationMetric) and isinstance(metric.limit, FromSource):
-            limit = values.value(chk, ("metrics", k, "limit"), metric.limit)
-            if not limit > 0.0:
-                raise chk.fail(("metrics", k, "limit"), f"'{metric.limit.from_}' is {limit:g}; a limit must be > 0")
-            metrics[k] = metric.model_copy(update={"limit": limit})
+        update = {
+            key: values.value(chk, ("metrics", k, key), value)
+            for key in type(metric).model_fields
+            if isinstance(value := getattr(metric, key), FromSource)
+        }
+        if update:
+            metrics[k] = metric.model_copy(update=update)
     return spec.model_copy(update={"metrics": metrics}) if metrics != list(spec.metrics) else spec
 
 
@@ -469,10 +451,10 @@ def _evaluation_order(
         ) from None
 
 
-Sources = dict[str, GaitSource | SignalSource]
+Sources = dict[str, TimeSource]
 
 
-def _read_spec(file: Path, overrides: list[str] | None) -> tuple[str, _Checker, ScenarioFile]:
+def _read_spec(file: Path, overrides: list[str] | None, plugins: Registry) -> tuple[str, _Checker, ScenarioFile]:
     """The file's text, a checker that names its lines, and the spec after overrides and schema validation."""
     text = read_text_file(file, "scenario")
     try:
@@ -490,23 +472,37 @@ def _read_spec(file: Path, overrides: list[str] | None) -> tuple[str, _Checker, 
         raise ScenarioError(str(file), "(top level)", "must be a mapping of scenario keys")
     chk = _Checker(file, lines)
     data = apply_overrides(raw, overrides or [], str(file))
+    model = scenario_model(plugins)
     try:
-        spec = ScenarioFile.model_validate(data)
+        spec = model.model_validate(data)
     except ValidationError as exc:
         err = exc.errors()[0]
-        loc = data_loc(data, err["loc"])
-        raise chk.fail(loc, schema_problem(err, loc)) from None
+        loc = data_loc(data, err["loc"], model)
+        raise chk.fail(loc, schema_problem(err, loc, model)) from None
     return text, chk, spec
 
 
-def _build_sources(spec: ScenarioFile, chk: _Checker, base: Path) -> Sources:
-    """The gait and signal sources, in the scenario's order (each signal source seeded from the scenario)."""
+@dataclass(frozen=True)
+class _SourceContext:
+    """What a source kind's build function gets (kneecosim.extension.SourceContext)."""
+
+    folder: Path
+    seed: int
+    chk: _Checker
+    name: str
+
+    def fail(self, path: tuple[object, ...], problem: str) -> ScenarioError:
+        return self.chk.fail(("components", self.name, *path), problem)
+
+
+def _build_sources(spec: ScenarioFile, chk: _Checker, base: Path, plugins: Registry) -> Sources:
+    """The source components, each built by its registered kind, in the scenario's order (each seeded from
+    the scenario seed and its name)."""
     sources: Sources = {}
     for name, cfg in spec.components.items():
-        if isinstance(cfg, GaitReferenceConfig):
-            sources[name] = _build_source(name, cfg, chk, base)
-        elif isinstance(cfg, SignalSourceConfig):
-            sources[name] = SignalSource(name, cfg, seed=derived_seed(spec.seed, name))
+        if isinstance(cfg, SourceConfig):
+            kind = plugins.source_kinds[cfg.kind]  # type: ignore[attr-defined]  # the schema admitted only these
+            sources[name] = kind.build(name, cfg, _SourceContext(base, derived_seed(spec.seed, name), chk, name))
     return sources
 
 
@@ -671,23 +667,14 @@ def _fill_defaults(
     return spec.model_copy(update={"components": components})
 
 
-def _check_metrics(chk: _Checker, spec: ScenarioFile, port_units: dict[str, str], gait_names: list[str]) -> None:
-    """Every metric names known signals, and a gait_reference where it needs one (gait, strides)."""
+def _check_metrics(chk: _Checker, spec: ScenarioFile, port_units: dict[str, str], load: LoadContext) -> None:
+    """Every metric names known signals, and windows in units this scenario defines."""
     for k, metric in enumerate(spec.metrics):
-        keys = ("signal", "reference") if hasattr(metric, "reference") else ("signal",)
-        limit = getattr(metric, "limit", None)
-        for key in (*keys, "limit") if isinstance(limit, str) else keys:
-            signal = getattr(metric, key)
+        for key, signal in metric.signals().items():
             if signal not in port_units:
                 hint = did_you_mean(signal, port_units)
                 raise chk.fail(("metrics", k, key), f"unknown signal '{signal}'{hint}; signals are component.port")
-        gait = getattr(metric, "gait", None)
-        if gait is not None and gait not in gait_names:
-            allowed = ", ".join(gait_names) or "none in this scenario"
-            problem = f"'{gait}' is not a gait_reference component{did_you_mean(gait, gait_names)}; allowed: {allowed}"
-            raise chk.fail(("metrics", k, "gait"), problem)
-        if metric.strides is not None and not gait_names:
-            raise chk.fail(("metrics", k, "strides"), "a stride window needs a gait_reference component")
+        check_unit_defined(load, ("metrics", k), metric)
 
 
 def _check_recording(chk: _Checker, spec: ScenarioFile, port_units: dict[str, str]) -> None:
@@ -699,16 +686,15 @@ def _check_recording(chk: _Checker, spec: ScenarioFile, port_units: dict[str, st
             raise chk.fail(("recording", "select", k), problem)
 
 
-def _check_plots(chk: _Checker, spec: ScenarioFile, port_units: dict[str, str], gait_names: list[str]) -> None:
-    """Every plot names known signals, and a gait_reference where it needs one (shade_stance, strides)."""
+def _check_plots(chk: _Checker, spec: ScenarioFile, port_units: dict[str, str], load: LoadContext) -> None:
+    """Every plot names known signals, windows in units this scenario defines, and decorations it can draw."""
+    decorations = registry().plot_decorations
     for k, plot in enumerate(spec.plots):
-        if plot.shade_stance is not None and plot.shade_stance not in gait_names:
-            allowed = ", ".join(gait_names) or "none in this scenario"
-            hint = did_you_mean(plot.shade_stance, gait_names)
-            problem = f"'{plot.shade_stance}' is not a gait_reference component{hint}; allowed: {allowed}"
-            raise chk.fail(("plots", k, "shade_stance"), problem)
-        if plot.strides is not None and not gait_names:
-            raise chk.fail(("plots", k, "strides"), "a stride window needs a gait_reference component")
+        for key, entry in decorations.items():
+            value = getattr(plot, key, None)
+            if value is not None:
+                entry.decoration.check(value, load, ("plots", k, key))
+        check_unit_defined(load, ("plots", k), plot)
         for j, signal in enumerate(plot.signals):
             if signal not in port_units:
                 hint = did_you_mean(signal, port_units)
@@ -720,27 +706,30 @@ def _check_plots(chk: _Checker, spec: ScenarioFile, port_units: dict[str, str], 
                     raise chk.fail(("plots", k, "panels", i, j), f"unknown signal '{signal}'{hint}")
 
 
-def _check_references(chk: _Checker, spec: ScenarioFile, sources: Sources, port_units: dict[str, str]) -> None:
-    """The signals and gait sources that metrics, recording.select and plots name exist, in that order."""
-    gait_names = [n for n, src in sources.items() if isinstance(src, GaitSource)]
-    _check_metrics(chk, spec, port_units, gait_names)
+def _check_references(chk: _Checker, spec: ScenarioFile, port_units: dict[str, str], load: LoadContext) -> None:
+    """The signals, sources and units that metrics, recording.select and plots name exist, in that order."""
+    _check_metrics(chk, spec, port_units, load)
     _check_recording(chk, spec, port_units)
-    _check_plots(chk, spec, port_units, gait_names)
+    _check_plots(chk, spec, port_units, load)
 
 
-def _run_length(chk: _Checker, spec: ScenarioFile, sources: Sources) -> int:
-    """The run's number of base steps, from duration.seconds or duration.strides of the first gait source."""
-    duration = spec.duration
-    gaits = [s for s in sources.values() if isinstance(s, GaitSource)]
-    if duration.strides is not None:
-        if not gaits:
-            raise chk.fail(("duration", "strides"), "needs a gait_reference component; use seconds instead")
-        seconds = duration.strides * gaits[0].stride_s
+def _unit_seconds(sources: Sources, plugins: Registry) -> dict[str, float | None]:
+    """Seconds per registered duration unit in this scenario (None where no source defines it)."""
+    return {name: entry.unit.seconds(sources) for name, entry in plugins.duration_units.items()}
+
+
+def _run_length(chk: _Checker, spec: ScenarioFile, unit_s: dict[str, float | None], plugins: Registry) -> int:
+    """The run's number of base steps, from duration.seconds or the duration in a registered unit."""
+    unit, amount = spec.duration.unit, spec.duration.amount
+    if unit == "seconds":
+        seconds = amount
+        n_steps = round(seconds / spec.step_s)
     else:
-        assert duration.seconds is not None
-        seconds = duration.seconds
-    # A run of N strides covers them completely (the last step may end just past the stride).
-    n_steps = math.ceil(seconds / spec.step_s - 1e-9) if duration.strides is not None else round(seconds / spec.step_s)
+        per = unit_s.get(unit)
+        if per is None:
+            raise chk.fail(("duration", unit), f"needs {plugins.duration_units[unit].unit.needs}; use seconds instead")
+        seconds = amount * per
+        n_steps = math.ceil(seconds / spec.step_s - 1e-9)  # a run of N units covers them completely
     if n_steps < 1:
         raise chk.fail(("duration",), f"{seconds} s is shorter than one step of {spec.step_s} s")
     return n_steps
@@ -757,9 +746,10 @@ def load_scenario(
     classes come from the project's packages, the scenario's folder and controller_dirs only."""
     file = Path(file)
     dirs = check_folders(controller_dirs)
-    text, chk, spec = _read_spec(file, overrides)
+    plugins = registry()
+    text, chk, spec = _read_spec(file, overrides, plugins)
     base = file.parent
-    sources = _build_sources(spec, chk, base)
+    sources = _build_sources(spec, chk, base, plugins)
     # FMUs first: a controller may take {from:} values of them (and an FMU of another FMU).
     fmus, load_values = _resolve_fmus(spec, chk, base, sources)
     controllers, periods = _resolve_controllers(spec, chk, base, dirs, load_values)
@@ -768,13 +758,18 @@ def load_scenario(
     connections, driven = _check_connections(spec, chk, fmus, port_units, input_units, constants)
     spec = _fill_defaults(spec, chk, fmus, input_units, constants, driven)
     order = _evaluation_order(chk, spec, fmus, controllers, connections)
-    spec = _metric_limits(chk, spec, load_values)
-    _check_references(chk, spec, sources, port_units)
-    n_steps = _run_length(chk, spec, sources)
-    check_windows(chk, spec, sources, n_steps)
+    spec = _metric_values(chk, spec, load_values)
+    unit_s = _unit_seconds(sources, plugins)
+    n_steps = _run_length(chk, spec, unit_s, plugins)
+    kinds = {name: spec.components[name].kind for name in sources}
+    units = {name: entry.unit for name, entry in plugins.duration_units.items()}
+    load = LoadContext(chk, spec.step_s, n_steps, spec.duration, sources, kinds, units, unit_s)
+    _check_references(chk, spec, port_units, load)
+    check_windows(load, spec)
     out, origin = _output_dir(spec, file, chk, output_dir)
     return Scenario(
-        file, spec, text, sources, fmus, connections, n_steps, out, port_units, controllers, periods, order, origin
+        file, spec, text, sources, fmus, connections, n_steps, out, port_units, controllers, periods, order, origin,
+        kinds, unit_s,
     )
 
 

@@ -1,38 +1,36 @@
-"""The scenario file format, as pydantic models: unknown keys are errors, every value is checked."""
+"""The scenario file format, as pydantic models: unknown keys are errors, every value is checked.
+
+The engine's own parts are static models here; the kinds plug-ins add (source kinds, metric kinds, duration
+units, plot decorations: orchestrator/plugins.py) join them in `scenario_model(registry)`, the model a
+scenario is validated against."""
 
 from __future__ import annotations
 
 import math
 import re
-from typing import Annotated, Any, Literal
+from typing import TYPE_CHECKING, Annotated, Any, Literal, Union
 
 from pydantic import (
-    AfterValidator,
-    BaseModel,
-    ConfigDict,
     Field,
     PlainValidator,
     TypeAdapter,
     ValidationError,
     ValidatorFunctionWrapHandler,
     WrapValidator,
+    create_model,
     field_validator,
     model_validator,
 )
 from pydantic_core import PydanticCustomError
 
-_NAME = r"^[A-Za-z_][A-Za-z0-9_]*$"
+from kneecosim.extension import NAME, FromSource, Metric, SourceConfig, Strict, Window
+
+if TYPE_CHECKING:
+    from orchestrator.plugins import Registry
+
+_NAME = NAME
+__all__ = ["FromSource", "Strict", "Window"]
 _CONNECTION = re.compile(r"^\s*([A-Za-z_]\w*)\.([\w.\[\]]+)\s*->\s*([A-Za-z_]\w*)\.([\w.\[\]]+)\s*$")
-
-
-class Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-class FromSource(Strict):
-    """A parameter taken from another component's data, e.g. {from: gait.mass_kg}."""
-
-    from_: str = Field(alias="from", pattern=r"^[A-Za-z_]\w*\.[A-Za-z_][\w.]*$")  # component.name (dots in name)
 
 
 def _one_error(kind: str, allowed: str) -> Any:
@@ -53,12 +51,12 @@ def _one_error(kind: str, allowed: str) -> Any:
 #: An FMU parameter value; the FMU's type is checked at load.
 ParameterValue = Annotated[
     bool | int | float | str | FromSource,
-    _one_error("parameter_value", "must be a number, true/false, an enumeration item or {from: <gait>.mass_kg}"),
+    _one_error("parameter_value", "must be a number, true/false, an enumeration item or {from: <component>.<value>}"),
 ]
 
 
 #: A number, or {from: act.pwm_full_scale}: an FMU component's parameter (its scenario value, else its start
-#: value) or calculated parameter (evaluated from those), or a gait source's mass_kg / height_m.
+#: value) or calculated parameter (evaluated from those), or a value a source offers (TimeSource.values).
 ControllerValue = Annotated[
     float | FromSource,
     _one_error("controller_value", "must be a number or {from: <fmu component>.<parameter or calculated parameter>}"),
@@ -80,40 +78,6 @@ def _input_value(value: Any) -> bool | int | float | str:
 
 
 InputValue = Annotated[bool | int | float | str, PlainValidator(_input_value)]
-
-
-class TrialSpec(Strict):
-    """A walking trial: a shipped one by subject and trial, or any WBDS file pair by path."""
-
-    subject: str | None = None
-    trial: str | None = None
-    ang: str | None = None
-    knt: str | None = None
-    mass_kg: Annotated[float, Field(gt=0, le=300)] | None = None
-    height_m: Annotated[float, Field(gt=0.5, le=2.5)] | None = None
-    stride_s: Annotated[float, Field(gt=0.3, le=5.0)] | None = None
-    speed_m_s: Annotated[float, Field(gt=0, le=10.0)] | None = None
-    side: Literal["R", "L"] = "R"
-
-    @model_validator(mode="after")
-    def _one_way(self) -> TrialSpec:
-        shipped = self.subject is not None or self.trial is not None
-        files = self.ang is not None or self.knt is not None
-        if shipped == files:
-            raise ValueError("give either subject + trial (shipped data) or ang + knt (file paths)")
-        if shipped and (self.subject is None or self.trial is None):
-            raise ValueError("a shipped trial needs both subject and trial")
-        if files and (self.ang is None or self.knt is None or self.mass_kg is None or self.stride_s is None):
-            raise ValueError("a trial from files needs ang, knt, mass_kg and stride_s")
-        return self
-
-
-class GaitReferenceConfig(Strict):
-    """Signal source replaying a recorded mean gait cycle as a periodic reference."""
-
-    kind: Literal["gait_reference"]
-    trial: TrialSpec
-    start_phase: Annotated[float, Field(ge=0.0, lt=1.0)] = 0.0
 
 
 class SineSignal(Strict):
@@ -212,7 +176,7 @@ Signal = Annotated[
 ]
 
 
-class SignalSourceConfig(Strict):
+class SignalSourceConfig(SourceConfig):
     """Test signals as functions of time, one output port each."""
 
     kind: Literal["signals"]
@@ -242,9 +206,8 @@ class ControllerConfig(Strict):
     period_s: Period | None = None
 
 
-ComponentConfig = Annotated[
-    GaitReferenceConfig | SignalSourceConfig | FmuConfig | ControllerConfig, Field(discriminator="kind")
-]
+#: A component entry (the static type; scenario_model adds the registered source kinds as tagged members).
+ComponentConfig = SourceConfig | FmuConfig | ControllerConfig
 
 
 class Algorithm(Strict):
@@ -256,85 +219,39 @@ class Algorithm(Strict):
 
 
 class Duration(Strict):
-    """Run length: seconds, or a number of strides of the scenario's gait reference."""
+    """Run length: seconds, or a number of a registered duration unit (scenario_model adds one field each)."""
 
     seconds: Annotated[float, Field(gt=0, le=36000)] | None = None
-    strides: Annotated[float, Field(gt=0, le=10000)] | None = None
 
     @model_validator(mode="after")
     def _exactly_one(self) -> Duration:
-        if (self.seconds is None) == (self.strides is None):
-            raise ValueError("give exactly one of seconds or strides")
+        if sum(getattr(self, key) is not None for key in type(self).model_fields) != 1:
+            raise ValueError(f"give exactly one of {' or '.join(type(self).model_fields)}")
         return self
 
+    @property
+    def unit(self) -> str:
+        """The key the run length is given in ('seconds' or a duration unit)."""
+        return next(key for key in type(self).model_fields if getattr(self, key) is not None)
 
-def _window_order(window: tuple[float, float]) -> tuple[float, float]:
-    if window[1] <= window[0]:
-        raise ValueError(f"strides window {list(window)} must end after it starts")
-    return window
-
-
-#: [first, last] stride of a window, in strides of the gait reference (fractions allowed).
-StrideWindow = Annotated[
-    tuple[Annotated[float, Field(ge=0)], Annotated[float, Field(gt=0)]], AfterValidator(_window_order)
-]
-
-
-class RmseMetric(Strict):
-    """Root-mean-square difference of two signals, optionally over a window of strides."""
-
-    kind: Literal["rmse"]
-    name: str = Field(pattern=_NAME)
-    signal: str
-    reference: str
-    unit: Literal["rad", "deg"] = "rad"
-    strides: StrideWindow | None = None
-    per_stride: bool = False
-
-
-class GaitPhaseRmseMetric(Strict):
-    """RMSE overall and per gait phase of the reference trial (seed 001 Table 3): stance (heel strike to
-    toe-off), swing flexion (toe-off to the recorded knee's swing peak), swing extension (peak to heel
-    strike); raw, and with one constant offset removed (the mean error over the window; seed 001 section
-    4.2 removes its 6.6° initial-posture offset)."""
-
-    kind: Literal["gait_phase_rmse"]
-    name: str = Field(pattern=_NAME)
-    signal: str
-    reference: str
-    gait: str = Field(pattern=_NAME)
-    unit: Literal["rad", "deg"] = "rad"
-    strides: StrideWindow | None = None
-
-
-class SaturationMetric(Strict):
-    """Fraction of time a command sits at its limit (|signal| >= limit·(1 − 1e-9)), overall and, with
-    `gait`, per gait phase as in gait_phase_rmse; `limit` a number, another signal (e.g. a speed limit) or a
-    component's value taken at load time as for a controller parameter (e.g. {from: act.pwm_full_scale})."""
-
-    kind: Literal["saturation"]
-    name: str = Field(pattern=_NAME)
-    signal: str
-    limit: Annotated[float, Field(gt=0)] | str | FromSource
-    gait: str | None = Field(default=None, pattern=_NAME)
-    strides: StrideWindow | None = None
-
-
-Metric = Annotated[RmseMetric | GaitPhaseRmseMetric | SaturationMetric, Field(discriminator="kind")]
+    @property
+    def amount(self) -> float:
+        """The run length in that unit."""
+        value = getattr(self, self.unit)
+        assert isinstance(value, float)
+        return value
 
 
 class PlotSpec(Strict):
     """A PNG of signals against time, converted to degrees where asked: one panel of `signals` (with their
-    difference below when there are two), or several `panels`; optionally over a window of strides, with
-    the stance phases of a gait reference shaded (seed 001 Fig. 18 style)."""
+    difference below when there are two), or several `panels`; optionally over a window in a duration unit
+    (a key named after the unit) and with the registered decorations a plot sets."""
 
     name: str = Field(pattern=_NAME)
     signals: list[str] = Field(default_factory=list)
     panels: list[Annotated[list[str], Field(min_length=1)]] = Field(default_factory=list)
     unit: Literal["rad", "deg"] = "rad"
     title: str = ""
-    strides: StrideWindow | None = None
-    shade_stance: str | None = Field(default=None, pattern=_NAME)
 
     @model_validator(mode="after")
     def _one_layout(self) -> PlotSpec:
@@ -364,7 +281,7 @@ class ScenarioFile(Strict):
     duration: Duration
     components: dict[str, ComponentConfig] = Field(min_length=1)
     connections: list[str] = Field(default_factory=list)
-    metrics: list[Metric] = Field(default_factory=list)
+    metrics: list[Metric] = Field(default_factory=list)  # registered metric kinds (scenario_model)
     plots: list[PlotSpec] = Field(default_factory=list)
     recording: Recording = Recording()
     algorithm: Algorithm = Algorithm()
@@ -394,3 +311,54 @@ def parse_connection(text: str) -> tuple[str, str, str, str]:
     match = _CONNECTION.match(text)
     assert match is not None  # checked by the schema
     return match.group(1), match.group(2), match.group(3), match.group(4)
+
+
+def _tagged(members: list[type[Any]]) -> Any:
+    """A union of models told apart by their `kind` (a lone member needs no tag)."""
+    if len(members) == 1:
+        return members[0]
+    return Annotated[Union[tuple(members)], Field(discriminator="kind")]  # noqa: UP007 - a tuple of members
+
+
+def _no_metric(value: Any) -> Any:
+    raise PydanticCustomError("no_metric_kind", "no metric kind is registered (no plug-in adds one)")
+
+
+_MODELS: dict[int, tuple[Registry, type[ScenarioFile]]] = {}
+
+
+def scenario_model(registry: Registry) -> type[ScenarioFile]:
+    """ScenarioFile with the registry's kinds: source kinds among the components, metric kinds among the
+    metrics, one duration key and one window key (metrics declare their own) per duration unit, one plot key
+    per decoration. Built once per registry."""
+    cached = _MODELS.get(id(registry))
+    if cached is not None and cached[0] is registry:
+        return cached[1]
+    units = registry.duration_units
+    duration = create_model(
+        "Duration",
+        __base__=Duration,
+        __doc__=Duration.__doc__,
+        **{u: (Annotated[float, Field(gt=0, le=x.unit.max)] | None, None) for u, x in units.items()},
+    )
+    plot = create_model(
+        "PlotSpec",
+        __base__=PlotSpec,
+        __doc__=PlotSpec.__doc__,
+        **{u: (Window | None, None) for u in units},
+        **{d: (x.decoration.annotation | None, None) for d, x in registry.plot_decorations.items()},
+    )
+    components = _tagged([k.config for k in registry.source_kinds.values()] + [FmuConfig, ControllerConfig])
+    metric_models = [k.config for k in registry.metric_kinds.values()]
+    metric = _tagged(metric_models) if metric_models else Annotated[Any, PlainValidator(_no_metric)]
+    model = create_model(
+        "ScenarioFile",
+        __base__=ScenarioFile,
+        __doc__=ScenarioFile.__doc__,
+        duration=(duration, ...),
+        components=(dict[str, components], Field(min_length=1)),
+        metrics=(list[metric], Field(default_factory=list)),
+        plots=(list[plot], Field(default_factory=list)),
+    )
+    _MODELS[id(registry)] = (registry, model)
+    return model

@@ -1,83 +1,107 @@
-"""Stride windows of metrics and plots checked against the run when a scenario loads: inside the run,
-holding samples, holding every gait phase a per-phase metric needs, so that no metric is computed over an
-empty or shorter window than its label says after the whole simulation."""
+"""What metric kinds and plot decorations may ask when a scenario loads (kneecosim.extension.LoadChecks), and
+the windows of metrics and plots checked against the run: a window, a field named after its duration unit,
+lies inside the run and holds samples, so that no metric is computed over an empty or shorter window than
+its label says after the whole simulation. Each metric kind's own checks run here too."""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
+from dataclasses import dataclass
 
 import numpy as np
+from pydantic import BaseModel
 
-from orchestrator.errors import Checker
-from orchestrator.metrics import gait_phases, window_mask
-from orchestrator.scenario_schema import ScenarioFile
-from orchestrator.sources import GaitSource, SignalSource
-
-_MAX_PHASE_SAMPLES = 200_000  # grid of the load-time phase check (a finer run is thinned to this)
+from kneecosim.component import TimeSource
+from kneecosim.extension import DurationUnit, window_mask
+from orchestrator.errors import Checker, did_you_mean
+from orchestrator.scenario_schema import Duration, ScenarioFile
 
 
-def _phases_missing(
-    gait: GaitSource, window: tuple[float, float], stride_s: float, h: float, n_steps: int
-) -> list[str]:
-    """The gait phases of `gait` with no sample of the run's time grid inside a stride window (strides of
-    `stride_s`), found with the metrics' own phase masks on the reference sampled around the window."""
+@dataclass
+class LoadContext:
+    """The scenario's run as metric kinds and decorations see it at load (kneecosim.extension.LoadChecks)."""
+
+    chk: Checker
+    step_s: float
+    n_steps: int
+    duration: Duration
+    sources: Mapping[str, TimeSource]
+    kinds: Mapping[str, str]  # source name -> its component kind
+    units: Mapping[str, DurationUnit]
+    unit_s: Mapping[str, float | None]  # seconds per unit in this scenario
+
+    def fail(self, path: tuple[object, ...], problem: str) -> Exception:
+        return self.chk.fail(path, problem)
+
+    def sources_of_kind(self, kind: str) -> list[str]:
+        return [name for name in self.sources if self.kinds.get(name) == kind]
+
+    def unit_seconds(self, unit: str) -> float | None:
+        return 1.0 if unit == "seconds" else self.unit_s.get(unit)
+
+    def suggest(self, name: str, allowed: list[str]) -> str:
+        return did_you_mean(name, allowed)
+
+    def _amount(self, amount: float, unit: str) -> str:
+        singular = self.units[unit].singular if unit in self.units else unit
+        return f"{amount:g} {singular if amount == 1 else unit}"
+
+    def run_text(self, unit: str) -> str:
+        end_s = self.n_steps * self.step_s
+        given = self.duration.unit
+        if given == unit:
+            return f"{self._amount(self.duration.amount, unit)} = {end_s:.4g} s"
+        per = self.unit_seconds(unit) or 1.0
+        head = f"{end_s:.4g} s"
+        if given != "seconds":
+            head = f"{self._amount(self.duration.amount, given)} = {head}"
+        return f"{head} = {end_s / per:.3g} {unit}"
+
+    def lengthen(self, amount: float, unit: str) -> str:
+        given = self.duration.unit
+        if given == unit:
+            return f"set duration.{unit} to {amount:g} or more"
+        seconds = amount * (self.unit_seconds(unit) or 1.0)
+        in_given = seconds / (self.unit_seconds(given) or 1.0)
+        return f"set duration.{given} to {math.ceil(in_given * 1000.0) / 1000.0:g} or more"
+
+
+def windows_of(item: BaseModel, units: Mapping[str, DurationUnit]) -> list[tuple[str, tuple[float, float]]]:
+    """The windows a metric or plot sets: (unit, [first, last]) of each field named after a duration unit."""
+    return [(u, w) for u in units if isinstance(w := getattr(item, u, None), tuple)]
+
+
+def check_unit_defined(load: LoadContext, where: tuple[object, ...], item: BaseModel) -> None:
+    """A window in a unit this scenario cannot define (no source for it) is refused where it is written."""
+    for unit, _ in windows_of(item, load.units):
+        if load.unit_seconds(unit) is None:
+            raise load.fail((*where, unit), f"a {unit} window needs {load.units[unit].needs}")
+
+
+def _check_window(load: LoadContext, where: tuple[object, ...], unit: str, window: tuple[float, float]) -> None:
+    """The window ends inside the run and holds at least one of its steps."""
+    h, n_steps = load.step_s, load.n_steps
+    per = load.unit_seconds(unit)
+    assert per is not None  # check_unit_defined ran first
     lo, hi = window
-    t0, t1 = max(0.0, lo * stride_s - gait.stride_s), min(n_steps * h, hi * stride_s + gait.stride_s)
-    k0, k1 = math.floor(t0 / h), math.ceil(t1 / h)
-    thin = max(1, math.ceil((k1 - k0 + 1) / _MAX_PHASE_SAMPLES))
-    times = np.arange(k0, min(k1, n_steps) + 1, thin) * h
-    rows = gait.sample(times)
-    signals = {f"{gait.name}.{port.name}": rows[j] for j, port in enumerate(gait.outputs)}
-    inside = window_mask(window, times, stride_s)
-    return [p for p, mask in gait_phases(signals, gait.name).items() if not (mask & inside).any()]
+    shown = f"window [{lo:g}, {hi:g}] {unit}"
+    if hi * per / h > n_steps + 1e-9:  # the tolerance of n_steps: a run of `hi` units is enough
+        problem = f"{shown} ends after the run ({load.run_text(unit)}); {load.lengthen(hi, unit)}"
+        raise load.fail((*where, unit), problem)
+    if (hi - lo) * per < 2.0 * h:
+        first, last = max(0, math.floor(lo * per / h) - 1), min(n_steps, math.ceil(hi * per / h) + 1)
+        if not window_mask(window, np.arange(first, last + 1) * h, per).any():
+            raise load.fail((*where, unit), f"{shown} holds no sample of the run's {h:g} s steps; widen it")
 
 
-def check_windows(
-    chk: Checker, spec: ScenarioFile, sources: dict[str, GaitSource | SignalSource], n_steps: int
-) -> None:
-    """Every metric's and plot's stride window lies inside the run and holds samples, a per-phase metric's
-    window every gait phase, a per-stride metric's run a complete stride: checked when the scenario loads,
-    so that no metric comes out empty, or over fewer strides than its label says, after the whole run."""
-    gaits = [s for s in sources.values() if isinstance(s, GaitSource)]
+def check_windows(load: LoadContext, spec: ScenarioFile) -> None:
+    """Every metric's and plot's window against the run, and each metric kind's own checks (a per-phase
+    metric's window holding every phase, ...), in the scenario's order."""
     for k, metric in enumerate(spec.metrics):
-        if getattr(metric, "per_stride", False) and not gaits:
-            raise chk.fail(("metrics", k, "per_stride"), "per-stride values need a gait_reference component")
-    if not gaits:
-        return  # a stride window without a gait reference is refused with the signals above
-    h, stride_s = spec.step_s, gaits[0].stride_s
-    end_s = n_steps * h
-    if spec.duration.strides is not None:
-        run = f"{spec.duration.strides:g} stride{'' if spec.duration.strides == 1 else 's'} = {end_s:.4g} s"
-    else:
-        run = f"{end_s:.4g} s = {end_s / stride_s:.3g} strides"
-
-    def longer(strides: float) -> str:
-        if spec.duration.strides is not None:
-            return f"set duration.strides to {strides:g} or more"
-        return f"set duration.seconds to {math.ceil(strides * stride_s * 1000.0) / 1000.0:g} or more"
-
-    windows: list[tuple[tuple[object, ...], tuple[float, float] | None, str | None]] = [
-        (("metrics", k), m.strides, getattr(m, "gait", None)) for k, m in enumerate(spec.metrics)
-    ]
-    windows += [(("plots", k), p.strides, None) for k, p in enumerate(spec.plots)]
-    for where, window, gait in windows:
-        if window is None:
-            continue
-        lo, hi = window
-        shown = f"window [{lo:g}, {hi:g}] strides"
-        if hi * stride_s / h > n_steps + 1e-9:  # the tolerance of n_steps: a run of `hi` strides is enough
-            raise chk.fail((*where, "strides"), f"{shown} ends after the run ({run}); {longer(hi)}")
-        if (hi - lo) * stride_s < 2.0 * h:
-            first, last = max(0, math.floor(lo * stride_s / h) - 1), min(n_steps, math.ceil(hi * stride_s / h) + 1)
-            if not window_mask(window, np.arange(first, last + 1) * h, stride_s).any():
-                raise chk.fail((*where, "strides"), f"{shown} holds no sample of the run's {h:g} s steps; widen it")
-        source = sources.get(gait) if gait is not None else None
-        if isinstance(source, GaitSource) and (hi - lo) * stride_s < 2.0 * source.stride_s:
-            missing = _phases_missing(source, window, stride_s, h, n_steps)
-            if missing:
-                problem = f"{shown} holds no {' and no '.join(missing)} of gait '{gait}'; widen it to a whole stride"
-                raise chk.fail((*where, "strides"), problem)
-    n_complete = math.floor(end_s / stride_s + 1e-9)
-    for k, metric in enumerate(spec.metrics):
-        if getattr(metric, "per_stride", False) and n_complete < 1:
-            raise chk.fail(("metrics", k, "per_stride"), f"the run ({run}) holds no complete stride; {longer(1)}")
+        for unit, window in windows_of(metric, load.units):
+            _check_window(load, ("metrics", k), unit, window)
+        metric.check(load, ("metrics", k))
+    for k, plot in enumerate(spec.plots):
+        for unit, window in windows_of(plot, load.units):
+            _check_window(load, ("plots", k), unit, window)

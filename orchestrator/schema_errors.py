@@ -3,44 +3,57 @@ tags pydantic adds for unions) and a problem that names what is allowed and the 
 
 from __future__ import annotations
 
+import functools
 import re
 import types
 from typing import Annotated, Any, Literal, Union, get_args, get_origin
 
 from pydantic import BaseModel
 
-from orchestrator import scenario_schema
 from orchestrator.errors import did_you_mean
-from orchestrator.scenario_schema import ScenarioFile
 
 
-def _union_tags() -> set[str]:
-    """Every discriminator value of the scenario format's tagged unions (component kinds, signal types,
-    metric kinds), read from the schema so that a new member needs no edit here."""
+def _models_in(tp: Any, seen: set[type[BaseModel]]) -> None:
+    """Every model reachable from a type (through unions, lists, dicts, Annotated and model fields)."""
+    tp = _unwrapped(tp)
+    if isinstance(tp, type) and issubclass(tp, BaseModel):
+        if tp not in seen:
+            seen.add(tp)
+            for f in tp.model_fields.values():
+                _models_in(f.annotation, seen)
+        return
+    for arg in get_args(tp):
+        _models_in(arg, seen)
+
+
+@functools.cache
+def union_tags(model: type[BaseModel]) -> frozenset[str]:
+    """Every discriminator value of the format's tagged unions (component kinds, signal types, metric kinds):
+    the `kind` / `type` Literal of every model reachable from `model`, so that a new member needs no edit here."""
+    seen: set[type[BaseModel]] = set()
+    _models_in(model, seen)
     tags: set[str] = set()
-    for union in (scenario_schema.ComponentConfig, scenario_schema.Signal, scenario_schema.Metric):
-        members, spec = get_args(union)
-        key = spec.discriminator
-        for model in get_args(members):
-            tags.update(str(v) for v in get_args(model.model_fields[key].annotation))
-    return tags
-
-
-KINDS = _union_tags()
+    for m in seen:
+        for key in ("kind", "type"):
+            f = m.model_fields.get(key)
+            if f is not None and get_origin(f.annotation) is Literal:
+                tags.update(str(v) for v in get_args(f.annotation))
+    return frozenset(tags)
 
 
 _TYPE_TAGS = {"bool", "int", "float", "str", "FromSource", "list", "dict"}
 
 
-def data_loc(data: Any, loc: tuple[Any, ...]) -> tuple[Any, ...]:
+def data_loc(data: Any, loc: tuple[Any, ...], model: type[BaseModel]) -> tuple[Any, ...]:
     """A pydantic error location as a path in the user's data: the tags pydantic inserts for unions
     (the discriminator value after a component or signal, the member type such as 'float') are
     dropped; real keys, indices and a missing key stay."""
+    kinds = union_tags(model)
     out: list[Any] = []
     node = data
     tagged: object = None
     for part in loc:
-        is_tag = isinstance(node, dict) and part in KINDS and part in (node.get("kind"), node.get("type"))
+        is_tag = isinstance(node, dict) and part in kinds and part in (node.get("kind"), node.get("type"))
         if is_tag and tagged is not node:
             tagged = node  # the discriminator tag of a tagged union, once per level
             continue
@@ -74,10 +87,10 @@ def _union_member(tp: Any, tag: object) -> Any:
     return None
 
 
-def _allowed_keys(loc: tuple[Any, ...]) -> list[str]:
+def _allowed_keys(loc: tuple[Any, ...], model: type[BaseModel]) -> list[str]:
     """The keys (as written in YAML) of the model holding the unknown key at pydantic location `loc`,
-    found by walking the schema from ScenarioFile, so that every model's list stays in the schema."""
-    node: Any = ScenarioFile
+    found by walking the schema from the scenario model, so that every model's list stays in the schema."""
+    node: Any = model
     for part in loc[:-1]:
         node = _unwrapped(node)
         origin = get_origin(node)
@@ -103,14 +116,14 @@ def _allowed_keys(loc: tuple[Any, ...]) -> list[str]:
     return []
 
 
-def schema_problem(err: Any, loc: tuple[Any, ...]) -> str:
+def schema_problem(err: Any, loc: tuple[Any, ...], model: type[BaseModel]) -> str:
     """One pydantic error as the problem of a one-line message; unknown keys, unknown kinds and values
     outside a fixed set name what is allowed and the closest allowed name."""
     value = err.get("input")
     shown = "" if isinstance(value, dict | list) or value is None else f" (got {value!r})"
     problem: str = err["msg"].removeprefix("Value error, ")
     if err["type"] == "extra_forbidden":
-        allowed = _allowed_keys(tuple(err["loc"]))
+        allowed = _allowed_keys(tuple(err["loc"]), model)
         hint = did_you_mean(str(loc[-1]), allowed) if loc else ""
         return f"unknown key{hint}; allowed: {', '.join(allowed)}" if allowed else "unknown key"
     ctx = err.get("ctx") or {}

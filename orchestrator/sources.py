@@ -1,5 +1,5 @@
-"""Signal sources of a scenario: the recorded gait reference and test signals, as blocks with
-unit-carrying ports that the master samples as functions of time."""
+"""The engine's test-signal source: sines, squares, pulses, constants and multisines as a block with
+unit-carrying ports that the master samples as a function of time."""
 
 from __future__ import annotations
 
@@ -8,7 +8,6 @@ import math
 import numpy as np
 
 from kneecosim.component import Port, TimeSource
-from kneecosim.gait import GaitReference
 from orchestrator.scenario_schema import (
     ConstantSignal,
     MultisineSignal,
@@ -17,45 +16,6 @@ from orchestrator.scenario_schema import (
     SineSignal,
     SquareSignal,
 )
-
-GAIT_PORTS: tuple[Port, ...] = (
-    Port("thigh.phi", "rad", "Thigh angle from vertical, + forward"),
-    Port("thigh.w", "rad/s", "Thigh angular velocity"),
-    Port("thigh.a", "rad/s2", "Thigh angular acceleration"),
-    Port("thigh.j", "rad/s3", "Thigh angular jerk"),
-    Port("knee.phi", "rad", "Recorded knee angle, + flexion"),
-    Port("knee.w", "rad/s", "Recorded knee angular velocity"),
-    Port("knee.a", "rad/s2", "Recorded knee angular acceleration"),
-    Port("knee.j", "rad/s3", "Recorded knee angular jerk"),
-    Port("knee.tau", "N.m", "Recorded inverse-dynamics knee moment, + flexion"),
-    Port("hip.phi", "rad", "Recorded hip angle (thigh relative to pelvis), + flexion"),
-    Port("phase", "1", "Gait phase, 0 = heel strike, 1 = next heel strike"),
-    Port("stride", "1", "Stride index since the start of the run"),
-    Port("stance", "1", "1 in stance (before toe-off), 0 in swing"),
-)
-#: GaitReference.sample keys of the ports whose key is not the port name with "_" for "." (thigh.phi: thigh_phi)
-_KEYS = {"stride": "stride_index"}
-
-
-class GaitSource(TimeSource):
-    """Recorded mean cycle repeated periodically (kneecosim.gait.GaitReference) as a source block."""
-
-    outputs = GAIT_PORTS
-
-    def __init__(
-        self, name: str, reference: GaitReference, height_m: float | None = None, speed_m_s: float | None = None
-    ) -> None:
-        self.name = name
-        self.reference = reference
-        self.mass_kg = reference.trial.mass_kg
-        self.height_m = height_m
-        self.speed_m_s = speed_m_s  # treadmill speed, when the trial's table gives it
-        self.stride_s = reference.stride_s
-
-    def sample(self, t: np.ndarray) -> np.ndarray:
-        values = self.reference.sample(t)
-        keys = (_KEYS.get(p.name, p.name.replace(".", "_")) for p in GAIT_PORTS)
-        return np.vstack([np.asarray(values[key], dtype=np.float64) for key in keys])
 
 
 def multisine_lines(spec: MultisineSignal) -> tuple[np.ndarray, np.ndarray]:

@@ -30,7 +30,6 @@ from pydantic import ValidationError
 from orchestrator import paths
 from orchestrator.controller_loader import check_folders
 from orchestrator.errors import KneecosimError, ScenarioError, did_you_mean
-from orchestrator.metrics import metric_names
 from orchestrator.result_folder import check_inside, check_output_folder, claim, write_marker
 from orchestrator.run import run_scenario
 from orchestrator.scenario import load_scenario
@@ -253,9 +252,9 @@ def _check_points(
 
 def _metrics(spec: SweepFile, point_metrics: list[list[Any]], chk: _Checker) -> list[str]:
     """Metrics to tabulate: the sweep's list, checked against what the summaries will hold, or
-    every float metric (per-stride lists only when asked for)."""
-    floats = list(dict.fromkeys(name for specs in point_metrics for m in specs for name in metric_names(m)))
-    lists = [f"{m.name}_per_stride" for specs in point_metrics for m in specs if getattr(m, "per_stride", False)]
+    every float metric (list entries, such as one value per window, only when asked for)."""
+    floats = list(dict.fromkeys(name for specs in point_metrics for m in specs for name in m.entries()))
+    lists = [name for specs in point_metrics for m in specs for name in m.list_entries()]
     available = list(dict.fromkeys(floats + lists))
     if spec.metrics is None:
         return floats
@@ -433,7 +432,7 @@ def write_table(sweep: Sweep, results: list[PointResult], path: Path) -> None:
 def plot_sweep(sweep: Sweep, results: list[PointResult], path: Path) -> None:
     """Each metric against `x` (a table column or swept key; default the first swept key), one line
     per value of the other keys (after the first, for a column), or one bar per point when not every
-    point has an x; list metrics (per stride) as grouped bars, one
+    point has an x; list metrics (one value per window) as grouped bars, one
     group per list entry. Failed points are left out."""
     import matplotlib
 
@@ -503,9 +502,9 @@ def _bars(ax: Any, rows: list[tuple[SweepPoint, Any]], keys: list[str]) -> None:
     for k, (point, values) in enumerate(rows):
         xs = [j + 1 + (k - (len(rows) - 1) / 2) * width for j in range(len(values))]
         color = colors(k / max(1, len(rows) - 1))
-        heights = [np.nan if v is None else v for v in values]  # a stride without a value: no bar
+        heights = [np.nan if v is None else v for v in values]  # an entry without a value: no bar
         ax.bar(xs, heights, width=width, color=color, label=_label(point, keys))
         longest = max(longest, len(values))
     ax.set_xticks(range(1, longest + 1))
-    ax.set_xlabel("entry (stride)")
+    ax.set_xlabel("list entry")
     ax.legend(fontsize=7)

@@ -5,7 +5,7 @@ overrides: `set` applies to every point, then `grid` (a Cartesian product in fil
 varying fastest, like nested loops) or `points` (an explicit list) gives each point its own.
 Optional: `output_dir` (default results/<name>/), `metrics` to tabulate (default: every float
 metric), `columns` (extra table columns read from each point's summary.json by dotted path, e.g.
-`speed_m_s: gait.gait.speed_m_s`), `x` (the column or swept key the plot puts on its x axis),
+`ratio: calculated_parameters.act.ratio_nominal`), `x` (the column or swept key the plot puts on its x axis),
 `description`. Values are scalars; 5e-4 reads as a float (YAML 1.2), unlike in PyYAML.
 """
 
@@ -44,7 +44,7 @@ def _scalar(value: Any) -> Scalar:
 
 def _key(value: str) -> str:
     if not _KEY.match(value):
-        raise ValueError(f"'{value}' is not a key path like leg.K_h or duration.strides")
+        raise ValueError(f"'{value}' is not a key path like leg.K_h or duration.seconds")
     return value
 
 

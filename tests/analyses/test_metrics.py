@@ -1,4 +1,5 @@
-"""Gait-phase RMSE (seed 001 Table 3), offset compensation and saturation fractions on hand-built signals."""
+"""The gait studies' metric kinds (analyses/metrics): gait-phase RMSE (seed 001 Table 3), offset compensation,
+saturation fractions and per-stride RMSE on hand-built signals."""
 
 from __future__ import annotations
 
@@ -9,8 +10,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from orchestrator.metrics import evaluate, gait_phase_rmse, gait_phases, metric_names, saturation, write_phase_table
-from orchestrator.scenario_schema import GaitPhaseRmseMetric, RmseMetric, SaturationMetric
+from analyses.metrics.gait_phase_rmse import GaitPhaseRmseMetric
+from analyses.metrics.rmse import RmseMetric
+from analyses.metrics.saturation import SaturationMetric
+from kneecosim.extension import Metric, MetricValues
+from kneecosim.gait.phases import gait_phases
+from orchestrator.metrics import RunData
 
 STRIDE = 1.0
 DT = 0.001
@@ -28,6 +33,19 @@ def gait_signals(n_strides: int = 3, toe_off: float = 0.6, peak: float = 0.72) -
         "gait.stance": (phase < toe_off).astype(float),
         "gait.knee.phi": knee,
     }
+
+
+def run_of(sig: dict[str, np.ndarray], stride_s: float | None = STRIDE) -> RunData:
+    """The signals as a run whose strides last `stride_s` (None: a scenario without a gait reference)."""
+    return RunData(sig["t"], sig, {"strides": stride_s})
+
+
+def evaluate(metric: Metric, sig: dict[str, np.ndarray]) -> MetricValues:
+    return metric.evaluate(run_of(sig))
+
+
+def metric_names(metric: Metric) -> list[str]:
+    return [*metric.entries(), *metric.list_entries()]
 
 
 def test_phases_follow_toe_off_and_the_recorded_knee_peak() -> None:
@@ -50,7 +68,7 @@ def test_phase_rmse_raw_and_compensated_against_hand_values() -> None:
     metric = GaitPhaseRmseMetric(
         kind="gait_phase_rmse", name="knee", signal="leg.knee.phi", reference="gait.knee.phi", gait="gait", unit="deg"
     )
-    out = gait_phase_rmse(metric, sig["t"], sig, STRIDE).values
+    out = evaluate(metric, sig).values
     assert set(out) == set(metric_names(metric))
     assert out["knee_stance"] == pytest.approx(2.0, rel=1e-9)
     assert out["knee_swing_flexion"] == pytest.approx(2.0, rel=1e-9)
@@ -77,7 +95,7 @@ def test_stride_window_excludes_the_first_stride() -> None:
         gait="gait",
         strides=(1, 3),
     )
-    out = gait_phase_rmse(metric, t, sig, STRIDE).values
+    out = evaluate(metric, sig).values
     assert out["k_overall"] == pytest.approx(0.0, abs=1e-3)  # one boundary sample of stride 0 at t = 1 s
 
 
@@ -88,12 +106,12 @@ def test_saturation_fraction_overall_and_per_phase() -> None:
     sig["pid.pwm"] = np.where(phase > 0.72 + 1e-9, -full, 100.0)  # saturated in swing extension only
     sig["fsm.limit"] = np.full(phase.size, 100.0)
     metric = SaturationMetric(kind="saturation", name="sat", signal="pid.pwm", limit=full, gait="gait")
-    out = saturation(metric, sig["t"], sig, STRIDE).values
+    out = evaluate(metric, sig).values
     assert out["sat"] == pytest.approx(np.mean(phase > 0.72 + 1e-9))
     assert out["sat_swing_extension"] == 1.0
     assert out["sat_stance"] == 0.0 and out["sat_swing_flexion"] == 0.0
     at_signal = SaturationMetric(kind="saturation", name="s", signal="pid.pwm", limit="fsm.limit")
-    assert saturation(at_signal, sig["t"], sig, STRIDE).values["s"] == 1.0  # |pwm| >= its limit everywhere
+    assert evaluate(at_signal, sig).values["s"] == 1.0  # |pwm| >= its limit everywhere
 
 
 def _phase_metric(strides: tuple[float, float] | None) -> GaitPhaseRmseMetric:
@@ -114,7 +132,7 @@ def test_a_phase_without_samples_is_none_with_a_reason(tmp_path: Path) -> None:
     sig = gait_signals()
     sig["leg.knee.phi"] = sig["gait.knee.phi"] + 0.01
     metric = _phase_metric((1.1, 1.4))
-    out = gait_phase_rmse(metric, sig["t"], sig, STRIDE)
+    out = evaluate(metric, sig)
     assert set(out.values) == set(metric_names(metric))
     assert out.values["k_stance"] == pytest.approx(math.degrees(0.01))
     assert out.values["k_overall"] == pytest.approx(math.degrees(0.01))
@@ -125,12 +143,12 @@ def test_a_phase_without_samples_is_none_with_a_reason(tmp_path: Path) -> None:
     sat = SaturationMetric(
         kind="saturation", name="s", signal="leg.knee.phi", limit=1.0, gait="gait", strides=(1.1, 1.4)
     )
-    sat_out = saturation(sat, sig["t"], sig, STRIDE)
+    sat_out = evaluate(sat, sig)
     assert sat_out.values["s_swing_extension"] is None
     assert "no swing_extension" in sat_out.undefined["s_swing_extension"]
     assert sat_out.values["s_stance"] == 0.0
     table = tmp_path / "k.csv"
-    write_phase_table(metric, out.values, table)
+    metric.write(out.values, tmp_path)
     rows = dict(line.split(",", 1) for line in table.read_text().splitlines())
     assert rows["swing_flexion"] == "," and rows["stance"].count(",") == 1 and "nan" not in table.read_text()
 
@@ -149,7 +167,7 @@ def test_an_empty_window_is_none_everywhere_and_the_summary_is_strict_json() -> 
     values: dict[str, object] = {}
     undefined: dict[str, str] = {}
     for metric in metrics:
-        out = evaluate(metric, sig["t"], sig, STRIDE)
+        out = evaluate(metric, sig)
         values |= out.values
         undefined |= out.undefined
     json.dumps({"metrics": values, "metrics_undefined": undefined}, allow_nan=False)
@@ -166,8 +184,17 @@ def test_non_finite_signals_give_none_not_nan() -> None:
     sig["leg.knee.phi"] = sig["gait.knee.phi"].copy()
     sig["leg.knee.phi"][1500] = math.nan  # in stride 1
     metric = RmseMetric(kind="rmse", name="r", signal="leg.knee.phi", reference="gait.knee.phi", per_stride=True)
-    out = evaluate(metric, sig["t"], sig, STRIDE)
+    out = evaluate(metric, sig)
     assert out.values["r"] is None and "not finite" in out.undefined["r"]
     assert out.values["r_per_stride"] == [pytest.approx(0.0), None]  # stride 2 is not complete (ends at 2.999 s)
     assert "stride 1: not finite" in out.undefined["r_per_stride"]
     json.dumps(out.values, allow_nan=False)
+
+
+def test_a_stride_window_without_a_gait_reference_is_none_with_a_reason() -> None:
+    """A scenario whose strides the engine cannot define (no gait reference): None, and why, not a crash."""
+    sig = gait_signals()
+    sig["leg.knee.phi"] = sig["gait.knee.phi"] + 0.01
+    metric = RmseMetric(kind="rmse", name="r", signal="leg.knee.phi", reference="gait.knee.phi", strides=(1, 2))
+    out = metric.evaluate(run_of(sig, stride_s=None))
+    assert out.values["r"] is None and "needs a gait reference" in out.undefined["r"]

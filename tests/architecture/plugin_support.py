@@ -4,8 +4,32 @@ registrations the loader must refuse. test_plugins.py declares them through a te
 from __future__ import annotations
 
 import argparse
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
+from pathlib import Path
 
+import pytest
+
+from orchestrator import plugins
 from orchestrator.plugins import Registry
+
+
+@contextmanager
+def installed(entry_points: Mapping[str, str], folder: Path, monkeypatch: pytest.MonkeyPatch) -> Iterator[None]:
+    """A distribution 'fake-plugins' in `folder` whose entry_points.txt declares `entry_points` (name -> module
+    or module:function of this folder), on sys.path as an installed one would be; the registry reloaded."""
+    info = folder / "fake_plugins-0.1.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: fake-plugins\nVersion: 0.1\n", encoding="utf-8")
+    lines = [f"{name} = {value}" for name, value in entry_points.items()]
+    (info / "entry_points.txt").write_text(f"[{plugins.GROUP}]\n" + "\n".join(lines) + "\n", encoding="utf-8")
+    monkeypatch.syspath_prepend(str(folder))
+    monkeypatch.syspath_prepend(str(Path(__file__).parent))  # the plug-in modules beside this one
+    plugins.registry.cache_clear()
+    try:
+        yield
+    finally:
+        plugins.registry.cache_clear()
 
 
 def _configure(p: argparse.ArgumentParser) -> None:

@@ -9,6 +9,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from plugin_support import installed
 
 from orchestrator import plugins
 from orchestrator.cli import main
@@ -26,16 +27,8 @@ PLUGINS = {
 @pytest.fixture
 def fake_distribution(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Iterator[None]:
     """A distribution 'fake-plugins' whose entry_points.txt declares PLUGINS; the registry reloaded."""
-    info = tmp_path / "fake_plugins-0.1.dist-info"
-    info.mkdir()
-    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: fake-plugins\nVersion: 0.1\n", encoding="utf-8")
-    lines = [f"{name} = {value}" for name, value in PLUGINS.items()]
-    (info / "entry_points.txt").write_text(f"[{plugins.GROUP}]\n" + "\n".join(lines) + "\n", encoding="utf-8")
-    monkeypatch.syspath_prepend(str(tmp_path))
-    monkeypatch.syspath_prepend(str(Path(__file__).parent))  # plugin_support, as an installed module would be
-    plugins.registry.cache_clear()
-    yield
-    plugins.registry.cache_clear()
+    with installed(PLUGINS, tmp_path, monkeypatch):
+        yield
 
 
 def test_a_plugin_adds_a_subcommand(fake_distribution: None, capsys: pytest.CaptureFixture[str]) -> None:
@@ -81,3 +74,50 @@ def test_registry_refuses_what_the_cli_could_not_show() -> None:
     registry.add_command("ok", "help", lambda p: None, run)
     with pytest.raises(plugins.PluginError, match="already registered by plug-in 'p'"):
         registry.add_command("ok", "help", lambda p: None, run)
+
+
+def test_registry_refuses_kinds_the_scenario_format_could_not_hold() -> None:
+    """Models that are not the extension's, without their `kind` tag first, taking the engine's names, or
+    missing what the engine calls: refused when registered, with the reason."""
+    from typing import Literal
+
+    from pydantic import Field
+
+    from kneecosim.extension import DurationUnit, Metric, PlotDecoration, SourceConfig, Strict
+
+    class NoTag(SourceConfig):
+        period_s: float
+
+    class Fmu(SourceConfig):
+        kind: Literal["fmu"]
+
+    class Loose(Strict):
+        kind: Literal["loose"]
+
+    class Unnamed(Metric):
+        kind: Literal["unnamed"]
+        signal: str
+
+    class Lazy(Metric):
+        kind: Literal["lazy"]
+        name: str = Field(pattern=r"^\w+$")
+
+    registry = plugins.Registry(plugin="p")
+    refusals = [
+        (lambda: registry.add_source_kind(NoTag, lambda *a: None), "first field"),
+        (lambda: registry.add_source_kind(Fmu, lambda *a: None), "component kind of the engine"),
+        (lambda: registry.add_source_kind(Loose, lambda *a: None), "subclass of kneecosim.extension.SourceConfig"),
+        (lambda: registry.add_metric_kind(Unnamed), "`name` as its second field"),
+        (lambda: registry.add_metric_kind(Lazy), "must implement entries()"),
+        (lambda: registry.add_duration_unit("seconds", DurationUnit("s", lambda s: 1.0, "")), "other than seconds"),
+        (lambda: registry.add_plot_decoration("title", PlotDecoration(str, print, print)), "other than name"),
+    ]
+    for register, reason in refusals:
+        with pytest.raises(plugins.PluginError, match=reason):
+            register()
+    units = plugins.Registry(plugin="u")
+    units.add_duration_unit("laps", DurationUnit("lap", lambda s: 1.0, "a track"))
+    decorations = plugins.Registry(plugin="d")
+    decorations.add_plot_decoration("laps", PlotDecoration(str, print, print))
+    with pytest.raises(plugins.PluginError, match="window key of duration unit 'laps'"):
+        units.merge(decorations)

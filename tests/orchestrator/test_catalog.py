@@ -9,12 +9,12 @@ import shutil
 import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
-from typing import get_args
 
 import pytest
 
 from controllers.prosthesis.pid import KneePid
-from orchestrator import paths, scenario_schema
+from orchestrator import paths
+from orchestrator.catalog import scenario_unions, union_members
 from orchestrator.cli import main
 
 _VARIABLE_TYPES = ("Real", "Integer", "Boolean", "Enumeration", "String")
@@ -45,8 +45,7 @@ def _controller_refs_from_source() -> set[str]:
 
 
 def _tags(union: object) -> list[str]:
-    members, spec = get_args(union)
-    return [str(t) for m in get_args(members) for t in get_args(m.model_fields[spec.discriminator].annotation)]
+    return [tag for tag, _ in union_members(union)]
 
 
 def _xml_variables(fmu: Path) -> list[tuple[str, str, str, ET.Element]]:
@@ -84,10 +83,12 @@ def test_list_shows_every_model_controller_and_kind(capsys: pytest.CaptureFixtur
     missing = [r for r in refs if not re.search(rf"^  {re.escape(r)}(\s|$)", out, re.MULTILINE)]
     assert not missing
     assert "controllers.excitation:PlantInputInjection" in out
-    for union in (scenario_schema.ComponentConfig, scenario_schema.Signal, scenario_schema.Metric):
+    unions = scenario_unions()
+    for union in unions.values():
         for tag in _tags(union):
             assert re.search(rf"^  {tag}\s", out, re.MULTILINE), tag
-    metric_docs = [m.__doc__ for m in get_args(get_args(scenario_schema.Metric)[0])]
+    metric_docs = [model.__doc__ for _, model in union_members(unions["metrics"])]
+    assert len(metric_docs) >= 3  # the gait studies' rmse, gait_phase_rmse and saturation at least
     for doc in metric_docs:  # the summary starts with the docstring's first words
         assert _flat(doc)[:40] in _flat(out)
     assert max(len(line) for line in out.splitlines()) <= 100

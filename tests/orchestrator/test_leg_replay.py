@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 import yaml
 
+from analyses.metrics.rmse import rmse
 from kneecosim.gait import lookup_trial, shipped_trials
 from orchestrator import paths
 from orchestrator.master import RunResult, run_master
-from orchestrator.metrics import rmse
 from orchestrator.scenario import load_scenario
 
 DEFAULT_SCENARIO = paths.ROOT / "scenarios" / "leg_replay.yaml"

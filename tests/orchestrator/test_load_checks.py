@@ -19,12 +19,12 @@ import yaml
 
 import orchestrator.run
 from kneecosim.component import Port
+from kneecosim.gait.source import GAIT_PORTS
 from orchestrator import paths
 from orchestrator.cli import main
 from orchestrator.errors import ScenarioError, did_you_mean
 from orchestrator.master import RunResult
 from orchestrator.scenario import load_scenario
-from orchestrator.sources import GAIT_PORTS
 
 TREADMILL = paths.ROOT / "scenarios" / "prosthesis_treadmill.yaml"
 

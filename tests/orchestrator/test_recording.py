@@ -13,13 +13,13 @@ import numpy as np
 import pytest
 from mcap.reader import make_reader
 
+from kneecosim.gait.source import GaitSource
 from orchestrator.errors import RunError
 from orchestrator.inspect_run import describe_run
 from orchestrator.recording import read_run
 from orchestrator.result_folder import MARKER
 from orchestrator.run import run_scenario
 from orchestrator.scenario import load_scenario
-from orchestrator.sources import GaitSource
 
 
 def _short(base: dict[str, Any]) -> dict[str, Any]:

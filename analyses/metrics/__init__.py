@@ -1,0 +1,1 @@
+"""Metric kinds of the gait studies (registered by analyses.plugin): RMSE, RMSE per gait phase, saturation."""
