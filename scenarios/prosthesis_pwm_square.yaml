@@ -9,7 +9,8 @@ step_s: 0.001
 duration: {seconds: 5.0}
 # Jacobi: at t_k the Actuator sees the knee state the Leg reached and returns its torque averaged over
 # the coming step; both then step from those values. (Gauss-Seidel would hand the Leg the Actuator's
-# estimate for the step after.) Measured against 0.05 ms: 0.058 deg here, 0.47 deg with gauss_seidel.
+# estimate for the step after.) `pytest -s tests/orchestrator/test_couplings.py` prints the knee error against a
+# 0.05 ms run (it must stay under 0.2 deg).
 algorithm: {kind: jacobi}
 
 components:

@@ -37,8 +37,8 @@ components:
   sensors:
     kind: fmu
     fmu: Sensors
-    # tilt filter: 1 s gives 1.7° rms against the thigh angle in walking, 0.5 s 3.0°, 2 s 2.0° (WBDS01 T01);
-    # it starts settled, as on a prosthesis switched on before walking
+    # tilt filter time constant: scenarios/README.md gives its error against the thigh angle for 0.5, 1 and 2 s
+    # and the command that measures it; it starts settled, as on a prosthesis switched on before walking
     # the IMU's thigh and g are the Leg's (anatomy); its mounting above the knee is the Sensors' imu.knee_distance
     parameters: {imu.tilt_tau: 1.0, imu.tilt_start_settled: true, imu.thigh_length: {from: leg.thigh_length},
                  imu.g: {from: leg.g}}

@@ -110,9 +110,18 @@ def test_phase_sequence_and_timing_on_every_shipped_trial(subject: str, trial: s
 
     toe_off = ref.toe_off_fraction
     flex, ext, stance = onsets(STANCE, SWING_FLEXION), onsets(SWING_FLEXION, SWING_EXTENSION), onsets(2, STANCE)
+    print(
+        f"\n{subject} {trial} onsets (fraction of the cycle): flexion {flex.min():.2f}-{flex.max():.2f}, "
+        f"extension {ext.min():.2f}-{ext.max():.2f}, stance {stance.min():.2f}-{stance.max():.2f}"
+    )
     assert np.all((flex > 0.33) & (flex < toe_off - 0.05)), (flex, toe_off)
     assert np.all((ext > toe_off) & (ext < 0.8)), (ext, toe_off)
     assert np.all((stance > 0.8) & (stance < 0.95)), stance
+    # Section 3.1's "around half of Hip_pp" read literally (ratio 0.5) commands flexion in mid-stance instead
+    half = run(fsm(threshold_ratio=0.5), t, sample["thigh_phi"], sample["thigh_w"])[:, 0]
+    flex_half = phase[1:][(half[1:] == SWING_FLEXION) & (half[:-1] == STANCE)][1:]
+    print(f"{subject} {trial} flexion onsets at threshold_ratio 0.5: {flex_half.min():.2f}-{flex_half.max():.2f}")
+    assert np.all(flex_half < 0.33), flex_half
 
 
 def test_a_terminal_swing_dip_is_not_a_stride(fsm: Fsm) -> None:

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
-from fmu_support import built_fmu, spec_start
+from fmu_support import built_fmu, readme_quotes, spec_start
 
 from plants.fmu import FmuError, FmuHandle, describe
 
@@ -30,6 +30,7 @@ DS_KT = 20.6e-3  # [12] N.m/A
 DS_SPEED_CONSTANT = 465.0  # [13] rpm/V
 DS_GRADIENT = 4.75  # [14] rpm/mNm
 DS_J_ROTOR = 33.3e-7  # [16] kg.m2 (33.3 gcm2)
+DS_STALL_A = 171.0  # [8] A, starting current (three significant figures)
 DEC_I_MAX = 10.0  # maxon DEC Module 50/5 (380200): current limit adjustable up to 10 A
 SEED_RATIO = 22.4  # seed 001 section 2.2.3
 SEED_LEAD = 0.015  # seed 001 section 2.2.3, m
@@ -227,6 +228,10 @@ def test_no_load_speed(actuator_fmu: Path, with_friction: bool) -> None:
             hi = mid
     assert w_m == pytest.approx(lo, rel=1e-6)
     assert w_m == pytest.approx(V / kt, rel=1e-2)
+    if with_friction:  # the README quotes the independent solution and V/k_e
+        quoted = f"{lo:.1f} rad/s = {lo * RPM:,.0f} rpm with friction (V/k_e = {V / kt:.1f} rad/s = "
+        quoted += f"{V / kt * RPM:,.0f} rpm"
+        assert readme_quotes("Actuator", quoted.replace(",", " "))
     assert w_m * RPM == pytest.approx(DS_NO_LOAD_RPM, rel=1e-2)
     if with_friction:
         assert out["i_motor"] == pytest.approx(friction(w_m, tc, b, eps) / kt, rel=1e-6)
@@ -253,9 +258,10 @@ def test_stall_current_and_torque(actuator_fmu: Path, pwm: float) -> None:
     limited = abs(v_cmd) / R > I_max
     assert out["current_limited"] == (1.0 if limited else 0.0)
     assert out["v_terminal"] == pytest.approx(R * i_expected if limited else v_cmd, rel=1e-6)
-    if pwm == FULL:  # the figures quoted in the README
-        assert kt * I_max == pytest.approx(0.206, rel=1e-12)
-        assert pytest.approx(171.4, rel=1e-3) == V / R  # datasheet stall current [8] = 171 A
+    if pwm == FULL:  # the figures quoted in the README: from the datasheet and DEC values, and V/R on its 3 figures
+        assert kt * I_max == pytest.approx(DS_KT * DEC_I_MAX, rel=1e-12)
+        assert pytest.approx(DS_STALL_A, abs=0.5) == V / R
+        assert readme_quotes("Actuator", f"= {kt:.4f} × min({V / R:.0f} A, {I_max:.0f} A) = {kt * I_max:.3f} N·m")
 
 
 @pytest.mark.parametrize("load", [10.0, 30.0])
@@ -286,6 +292,7 @@ def test_loaded_speed_lies_on_the_speed_torque_line(actuator_fmu: Path, load: fl
     assert w_m == pytest.approx((V - R * out["i_motor"]) / kt, rel=1e-6)
     gradient = R / kt**2 * RPM / 1e3  # rpm per mN.m
     assert gradient == pytest.approx(DS_GRADIENT, rel=1e-2)
+    assert readme_quotes("Actuator", f"R/k_t² = {gradient:.2f} rpm/mN·m")
 
 
 @pytest.mark.parametrize("pwm", [FULL, -FULL])
@@ -467,6 +474,7 @@ def test_lever_arm_matches_the_slider_crank(actuator_fmu: Path) -> None:
     thetas = np.radians(np.linspace(0.0, 90.0, 31))
     with actuator(actuator_fmu) as h:
         geometry = [h.get_value(n) for n in ("lever_length", "pivot_distance", "lever_angle_straight")]
+        kt_i_max, eta = h.get_value("k_t") * h.get_value("I_max"), h.get_value("eta_total")
         rows = sweep(h, thetas, ("lever_arm", "ratio", "nut.x"))
         delta = 1e-6
         plus = sweep(h, thetas + delta, ("nut.x",))[:, 0]
@@ -479,7 +487,17 @@ def test_lever_arm_matches_the_slider_crank(actuator_fmu: Path) -> None:
     np.testing.assert_allclose(x, s - s0[0], rtol=0, atol=1e-15)
     np.testing.assert_allclose((plus - minus) / (2.0 * delta), r, rtol=1e-7)
     assert r.min() > 0.030 and r.max() < 0.0426  # the 30-50 mm band asked for a 350 mm prosthesis
-    assert N.min() == pytest.approx(282.0, abs=0.1) and N.max() == pytest.approx(398.8, abs=0.1)
+    # The arm is at most |K A| = the lever length, reached where the screw is normal to the lever (42 deg); the
+    # smallest arm of 0-90 deg is at an end. The README quotes this range.
+    n_max = SEED_RATIO * 2.0 * np.pi * geometry[0] / SEED_LEAD
+    n_ends = SEED_RATIO * 2.0 * np.pi * arm[[0, -1]] / SEED_LEAD
+    assert N.max() <= n_max * (1 + 1e-12) and N.max() == pytest.approx(n_max, rel=1e-3)
+    assert N.min() == pytest.approx(n_ends.min(), rel=1e-12)
+    assert readme_quotes("Actuator", f"Over 0–90° N = {n_ends.min():.0f} … {n_max:.0f}.")
+    # ... and the knee's stall torque N k_t I_max over it, at standstill and (times eta) driving
+    lo, hi = n_ends.min() * kt_i_max, n_max * kt_i_max
+    assert readme_quotes("Actuator", f"N k_t I_max = {lo:.1f} N·m (0°, 90°) … {hi:.1f} N·m (42°)")
+    assert readme_quotes("Actuator", f"({eta * lo:.1f} … {eta * hi:.1f} N·m)")
 
 
 def test_nut_travel_per_motor_turn_is_lead_over_ratio(actuator_fmu: Path) -> None:
@@ -512,6 +530,7 @@ def test_reflected_inertia_and_its_lagrange_term(actuator_fmu: Path) -> None:
     params: dict[str, Value] = {"tau_coulomb": 0.0, "b_viscous": 0.0}
     with actuator(actuator_fmu, params) as h:
         J_motor = h.get_value("J_rotor") + h.get_value("J_gear")
+        geometry = [h.get_value(n) for n in ("lever_length", "pivot_distance", "lever_angle_straight")]
         rows = sweep(h, thetas, ("J_rotor_at_knee", "ratio", "dJ_dphi"))
         delta = 1e-6
         jp = sweep(h, thetas + delta, ("J_rotor_at_knee",))[:, 0]
@@ -527,7 +546,11 @@ def test_reflected_inertia_and_its_lagrange_term(actuator_fmu: Path) -> None:
     np.testing.assert_allclose(dJ, fd, rtol=1e-7, atol=1e-9)
     np.testing.assert_allclose(tau / factor, -0.5 * fd * 9.0, rtol=1e-7, atol=1e-8)
     np.testing.assert_allclose(J_decl, factor * J, rtol=1e-12)
-    assert J.min() == pytest.approx(0.2727, abs=1e-4) and J.max() == pytest.approx(0.5454, abs=1e-4)
+    # J = J_m N^2 over the ratio's range (test_lever_arm_matches_the_slider_crank): the figures the README quotes
+    J_max = J_motor * (SEED_RATIO * 2.0 * np.pi * geometry[0] / SEED_LEAD) ** 2
+    assert J.min() == pytest.approx(J_motor * N.min() ** 2, rel=1e-12) and J.max() <= J_max * (1 + 1e-12)
+    assert readme_quotes("Actuator", f"J_m = {J_motor * 1e7:.1f} g·cm²")
+    assert readme_quotes("Actuator", f"J = {J.min():.2f} … {J_max:.2f} kg·m²")
 
 
 def test_lagrange_term_supplies_the_rotor_kinetic_energy(actuator_fmu: Path) -> None:

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from fmu_support import built_fmu, spec_start
+from fmu_support import built_fmu, readme_quotes, spec_start
 
 from kneecosim.gait.reference import GaitReference
 from kneecosim.gait.shipped import load_shipped_trial
@@ -64,15 +64,23 @@ def speed_table(actuator_fmu: Path) -> dict[str, np.ndarray]:
     with FmuHandle(actuator_fmu, "speed_limit") as h:
         h.initialize(0.0)
         start = h.get_state()
-        V, kt = h.get_value("V_supply"), h.get_value("k_t")
+        V, kt, R = h.get_value("V_supply"), h.get_value("k_t"), h.get_value("R")
+        tc, b, eps = h.get_value("tau_coulomb"), h.get_value("b_viscous"), h.get_value("w_eps")
         rows = [no_load_knee_speed(h, start, math.radians(a), FULL) for a in angles]
     w, N = np.array(rows).T
-    return {"deg": angles, "w": w, "N": N, "V_over_ke": np.full_like(w, V / kt)}
+    # Independent of the FMU's dynamics: the motor speed where k_t (V - k_e w)/R = tc tanh(w/eps) + b w
+    # (README eqs. 3, 5, k_e = k_t), by bisection; the knee turns at that speed over N(theta).
+    lo, hi = 0.5 * V / kt, V / kt
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if kt * (V - kt * mid) / R > tc * math.tanh(mid / eps) + b * mid else (lo, mid)
+    return {"deg": angles, "w": w, "N": N, "V_over_ke": np.full_like(w, V / kt), "w_motor_no_load": np.full_like(w, lo)}
 
 
 def test_max_knee_velocity_at_full_pwm(speed_table: dict[str, np.ndarray]) -> None:
     """Measured no-load knee speed at full PWM equals (V/k_e)/N(theta) within 1 % over 0-90 deg (friction makes
-    it 0.28 % lower); it ranges 4.37-6.18 rad/s, slowest where the moment arm is longest (about 40 deg)."""
+    it a little lower, as the motor's no-load balance with friction says); slowest where the moment arm is longest
+    (about 40 deg). `pytest -s` prints the table."""
     deg, w, N = speed_table["deg"], speed_table["w"], speed_table["N"]
     analytic = speed_table["V_over_ke"] / N
     print("\nknee angle [deg]  N [rad/rad]  w_knee_max [rad/s]  (V/k_e)/N [rad/s]  motor [rpm]")
@@ -80,8 +88,13 @@ def test_max_knee_velocity_at_full_pwm(speed_table: dict[str, np.ndarray]) -> No
         print(f"{a:14.0f}  {n_:11.1f}  {wm:18.3f}  {wa:17.3f}  {wm * n_ * 30 / math.pi:11.0f}")
     np.testing.assert_allclose(w, analytic, rtol=1e-2)
     assert np.all(w < analytic)  # friction takes a little of the voltage
-    assert w.min() == pytest.approx(4.37, abs=0.01) and w.max() == pytest.approx(6.18, abs=0.01)
+    np.testing.assert_allclose(w, speed_table["w_motor_no_load"] / N, rtol=1e-6)  # the balance solved in the test
     assert 35.0 <= deg[np.argmin(w)] <= 45.0
+    # fmus/Actuator/README.md "Derived figures" quotes this table every 10 deg
+    every_10 = {round(a): f"{v:.2f}" for a, v in zip(deg, w, strict=True) if round(a) % 10 == 0}
+    quoted = f"{every_10[0]} rad/s at 0°, " + ", ".join(f"{every_10[a]} at {a}°" for a in range(10, 91, 10))
+    assert readme_quotes("Actuator", quoted.replace("at 40°", "at 40° (the minimum)"))
+    assert min(every_10.values(), key=float) == every_10[40]
 
 
 def test_swing_velocities_of_walking_exceed_the_actuator(speed_table: dict[str, np.ndarray]) -> None:

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from clutch_support import H, clutch, run
+from fmu_support import readme_quotes
 
 from plants.fmu import FmuHandle
 
@@ -90,7 +91,12 @@ def test_shaft_to_knee_ratio_is_50_to_1_within_3_percent(clutch_dir: Path) -> No
     assert mean == pytest.approx(50.0, abs=1.0)
     deviation = float(np.max(np.abs(shaft / mean - 1.0)))
     assert deviation < 0.03, deviation
-    assert (round(float(shaft.min()), 1), round(float(shaft.max()), 1)) == (48.9, 51.1)  # README "Transmission"
+    # the range README "Transmission" quotes is the reference geometry's, which the FMU's matches
+    reference = WORM * np.array([ratio(float(th)) for th in tibia[span]])
+    np.testing.assert_allclose(shaft, reference, rtol=1e-6)
+    assert readme_quotes("Clutch", f"**60 r = {reference.min():.2f} … {reference.max():.2f} over 0–120°")
+    spread = float(np.max(np.abs(reference / reference.mean() - 1.0)))
+    assert readme_quotes("Clutch", f"mean {reference.mean():.2f}, max deviation {100 * spread:.1f} % from the mean**")
     # the ratio output is the derivative of the crank angle along the swept path
     slope = np.gradient(crank, tibia)
     np.testing.assert_allclose(slope[5:-5], r[5:-5], rtol=1e-6)

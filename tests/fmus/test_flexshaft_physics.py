@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from fmpy.validation import validate_fmu
-from fmu_support import built_fmu
+from fmu_support import built_fmu, readme_quotes
 from scipy.optimize import brentq
 
 from plants.fmu import FmuHandle
@@ -103,10 +103,16 @@ def test_calculated_parameters_follow_the_formulas(fmu: Path) -> None:
         assert h.get_value("gear.friction_angle") == pytest.approx(rho, rel=1e-12)
         assert h.get_value("gear.eta_forward") == pytest.approx(math.tan(lam) / math.tan(lam + rho), rel=1e-12)
         assert h.get_value("gear.eta_back") == pytest.approx(math.tan(lam - rho) / math.tan(lam), rel=1e-12)
-        # Defaults: 3.0 deg lead, mu = 0.06 (rho = 3.43 deg): self-locking, eta_f = 0.465, eta_b = -0.144.
-        assert ratio == 60.0 and h.get_value("gear.self_locking") == 1.0
-        assert h.get_value("gear.eta_forward") == pytest.approx(0.4648, abs=1e-4)
-        assert h.get_value("gear.eta_back") == pytest.approx(-0.1444, abs=1e-4)
+        # Defaults (spec inputs; the spec writes 3.0 deg as 0.05236 rad): mu = 0.06, ratio 60, lam < rho: self-locking.
+        assert ratio == 60.0 and lam == pytest.approx(math.radians(3.0), abs=1e-5) and mu == 0.06
+        assert h.get_value("gear.self_locking") == 1.0 and h.get_value("gear.eta_back") < 0.0
+        # the efficiencies the README quotes are these closed forms of the defaults, to its 4 decimals
+        eta_f, eta_b = math.tan(lam) / math.tan(lam + rho), math.tan(lam - rho) / math.tan(lam)
+        quoted = f"ρ = {math.degrees(rho):.2f}°, **η_f = {eta_f:.4f}, η_b = {eta_b:.4f}: self-locking**"
+        assert readme_quotes("FlexShaft", quoted)
+        lam20 = math.radians(20.0)  # the tests' non-self-locking gear (test_back_driving_follows_eta_back)
+        eta_f20, eta_b20 = math.tan(lam20) / math.tan(lam20 + rho), math.tan(lam20 - rho) / math.tan(lam20)
+        assert readme_quotes("FlexShaft", f"η_f = {eta_f20:.4f}, η_b = {eta_b20:.4f}.")
         # The drive meets seed 003's 0.9 N.m at 3000 rpm: peak torque and power above that point.
         w3000 = 3000 * 2 * math.pi / 60
         assert min(h.get_value("motor.tau_peak"), h.get_value("motor.P_max") / w3000) >= 0.9
@@ -195,6 +201,23 @@ def test_first_torsional_mode_matches_the_lumped_eigenvalue(fmu: Path) -> None:
     # higher (4 segments lump the shaft's own inertia at the nodes).
     f_cont = continuous_first_mode(k, J_shaft, J_a, J_b) / (2 * math.pi)
     assert 0.0 < f_cont / f_lumped - 1.0 < 0.015, (f_cont, f_lumped)
+    print(f"\nfirst mode: lumped {f_lumped:.3f} Hz, measured {f_measured:.3f} Hz, continuous {f_cont:.3f} Hz")
+    # the README's "Modes" table quotes these two closed forms (and the measured value this prints)
+    assert readme_quotes("FlexShaft", f"**{f_lumped:.3f} Hz**")
+    assert readme_quotes("FlexShaft", f"{f_cont:.3f} Hz (+{100 * (f_cont / f_lumped - 1):.2f} %)")
+
+
+@pytest.mark.parametrize("h_max", [2.5e-4, 5e-4])
+def test_first_mode_is_insensitive_to_the_substep(fmu: Path, h_max: float) -> None:
+    """RK4 substeps of 0.25 and 0.5 ms (one per communication step) still give the lumped first mode (1e-3)."""
+    with drive(fmu, {**FREE_IDEAL, "solver.h_max": h_max}) as h:
+        ratio, Jb = h.get_value("gear.ratio"), h.get_value("barrel.J")
+        M, K = chain_matrices(h, Jb / ratio**2)
+        twist = impulse_response(h, 2.0, h_max, ["shaft.twist"])[:, 0]
+    f_lumped = np.sort(np.sqrt(np.abs(np.linalg.eigvals(np.linalg.solve(M, K)).real)))[1] / (2 * math.pi)
+    f_measured = spectral_peak(twist, h_max, 0.3 * f_lumped, 1.5 * f_lumped)
+    print(f"\nfirst mode at h_max = {h_max * 1e3:g} ms: measured {f_measured:.3f} Hz (lumped {f_lumped:.3f} Hz)")
+    assert f_measured == pytest.approx(f_lumped, rel=1e-3)
 
 
 def test_first_mode_damping_is_stiffness_proportional(fmu: Path) -> None:
@@ -221,7 +244,11 @@ def test_first_mode_damping_is_stiffness_proportional(fmu: Path) -> None:
     assert len(peaks) > 20
     measured = -np.polyfit(t[peaks], np.log(twist[peaks]), 1)[0]
     assert measured == pytest.approx(sigma, rel=0.01)
-    assert sigma / omega1 == pytest.approx(0.0527, abs=5e-4)  # zeta_1 of the default shaft
+    print(f"\nfirst mode decay: sigma_1 = {sigma:.2f} 1/s (zeta_1 = {sigma / omega1:.2%}), measured {measured:.2f} 1/s")
+    # b_internal here is the default's, so the README quotes these closed forms for the default shaft
+    with drive(fmu) as h:
+        assert h.get_value("shaft.b_internal") == b
+    assert readme_quotes("FlexShaft", f"σ₁ = b ω₁²/(2k) = {sigma:.2f} s⁻¹ (ζ₁ = {100 * sigma / omega1:.1f} %)")
 
 
 # ---------------------------------------------------------------- forward drive: ratio, efficiency, twist
@@ -434,8 +461,12 @@ def test_driving_into_a_spring_stalls_and_self_locks_at_1ms(fmu: Path) -> None:
     assert switches == 2.0  # breakaway at the start, stick at the stall: no chattering in between
     assert coarse[-1, 2] == 1.0 and np.all(coarse[-300:, 2] == 1.0)
     T_end = -coarse[-1, 3]
+    gap = float(np.max(np.abs(coarse[:, 0] - fine[9::10, 0])))
+    print(f"\nstall {stall:.1f} N.m, held {T_end:.1f} N.m ({T_end / stall - 1:+.1%}), {switches:.0f} switches, "
+          f"1 ms vs 0.1 ms: {gap:.1e} rad")  # fmt: skip
+    assert readme_quotes("FlexShaft", f"T = n \u03b7_f \u03c4_peak = {stall:.1f} N\u00b7m")
     assert stall <= T_end <= 1.015 * stall, (T_end, stall)  # held: at least the stall torque, little overshoot
-    assert np.max(np.abs(coarse[:, 0] - fine[9::10, 0])) < 1e-4
+    assert gap < 1e-4
 
 
 def test_barrel_feels_the_reflected_worm_inertia_at_once(fmu: Path) -> None:
@@ -448,7 +479,7 @@ def test_barrel_feels_the_reflected_worm_inertia_at_once(fmu: Path) -> None:
         h.set_values({"barrel.tau_load": -12.0})  # no step: same state, new input
         a1 = h.get_value("barrel.a")
     assert (a1 - a0) / -2.0 == pytest.approx(1.0 / J_app, rel=1e-9)
-    assert J_app == pytest.approx(0.01217, abs=1e-5)  # the figure the README gives for the Clutch coupling
+    assert readme_quotes("FlexShaft", f"J_b + n² J_w η_f = {J_app:.4f} kg·m²")  # the README's, for the Clutch coupling
 
 
 def test_state_rollback_reproduces_the_stick_slip_history(fmu: Path) -> None:

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from fmu_support import readme_quotes
 from fourbar_support import RANGE, pin_distances
 from scipy.integrate import simpson
 
@@ -69,7 +70,13 @@ def test_ends_line_and_linearization_error_of_the_four_bar(curve: np.ndarray, cl
     assert clutch_values["fourbar.pin_linearity_error"] == pytest.approx(error, abs=1e-9)
     print(f"frontal pins: {curve[0] * 1e3:.2f} .. {curve[-1] * 1e3:.2f} mm, linearization error {error:.4%}")
     assert np.all(np.diff(curve) > 0.0)  # monotone: the inversion is unique
-    assert error == pytest.approx(PAPER_ERROR, abs=0.003)  # 3.14 % vs the paper's 3.3 %
+    assert error == pytest.approx(PAPER_ERROR, abs=0.003)  # within a tenth of the paper's figure (printed above)
+    # the Clutch and Sensors READMEs quote the computed pin range and error
+    assert readme_quotes("Clutch", f"**{error:.2%} of full scale**".replace("%", " %"))
+    fit = f"(`fourbar.pin_fit_slope` = {slope * 1e3:.2f} mm/rad, `fourbar.pin_fit_offset` = {offset * 1e3:.2f} mm)"
+    assert readme_quotes("Clutch", fit)
+    quoted = f"**{curve[0] * 1e3:.2f} … {curve[-1] * 1e3:.2f} mm over 0–120° and a linearization error of {error:.2%}"
+    assert readme_quotes("Sensors", quoted.replace("%", " %"))
 
 
 @contextmanager

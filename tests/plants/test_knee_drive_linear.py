@@ -229,7 +229,7 @@ def test_small_pwm_step_matches_the_cosimulation(
     """The holding PWM holds the FMUs at theta0 (measured 2e-10 rad over 0.1 s); a 0.2 s pulse of +0.2 PWM on
     top moves the knee 0.037 deg, and the co-simulation model follows the master's run to 0.019 % of the peak
     with the Actuator's step-averaged torque and with its instantaneous one (the ZOH model of the continuous
-    plant to 0.065 % and 0.22 %: its coupling is not the FMUs')."""
+    plant to 0.065 % and 0.22 %: its coupling is not the FMUs'). `pytest -s -k small_pwm_step` prints these figures."""
     if not average_torque:
         drive = knee_drive(
             *fmus, theta0=THETA0, actuator_parameters={"average_torque": False}, leg_parameters=LEG_PROSTHESIS
@@ -245,6 +245,10 @@ def test_small_pwm_step_matches_the_cosimulation(
     for name, model in (("cosim", discrete_cosim(drive, H)), ("zoh", discrete_zoh(drive, H))):
         y = control.forced_response(model[0, 0], T=result.times_s, U=pwm).outputs.reshape(-1)
         errors[name] = np.abs(y - theta).max() / peak
+    print(
+        f"\naverage_torque={average_torque}: held to {np.abs(theta[:100]).max():.1e} rad, pulse peak "
+        f"{np.degrees(peak):.3f} deg, cosim model {errors['cosim']:.3%}, zoh model {errors['zoh']:.3%} of the peak"
+    )
     assert errors["cosim"] < 3e-4
     assert errors["zoh"] > errors["cosim"]
 

@@ -6,6 +6,7 @@ import csv
 import hashlib
 import math
 import re
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -38,11 +39,33 @@ def test_signs_units_and_landmarks() -> None:
     assert np.all(w.knee_sd_rad > 0.0) and not w.knee_rad.flags.writeable
     p = np.linspace(0.0, 1.0, 10001)[:-1]
     knee, hip = w.at("knee", p), w.at("hip", p)
-    assert math.degrees(knee.max()) == pytest.approx(64.9, abs=0.1)
-    assert p[knee.argmax()] == pytest.approx(0.72, abs=0.01)
-    assert p[hip.argmax()] == pytest.approx(0.871, abs=1e-3) and p[hip.argmin()] == pytest.approx(0.529, abs=1e-3)
-    assert math.degrees(hip.min()) == pytest.approx(-11.0, abs=0.1)
-    assert math.degrees(hip.max()) == pytest.approx(21.9, abs=0.1)
+    # The spline's extrema against an independent interpolation of the shipped samples: the vertex of the parabola
+    # through the largest (smallest) raw sample and its two neighbours. Both interpolate the same 2 %-spaced
+    # samples, so they agree to a small fraction of that spacing and of the curve's local change.
+    knee_peak, knee_at = _parabola_vertex(-_raw_column("knee_angle_r_mean_rad"), np.argmax)
+    hip_peak, hip_peak_at = _parabola_vertex(_raw_column("hip_flexion_r_mean_rad"), np.argmax)
+    hip_low, hip_low_at = _parabola_vertex(_raw_column("hip_flexion_r_mean_rad"), np.argmin)
+    assert math.degrees(knee.max() - knee_peak) == pytest.approx(0.0, abs=0.1)
+    assert p[knee.argmax()] == pytest.approx(knee_at, abs=1e-3)
+    assert p[hip.argmax()] == pytest.approx(hip_peak_at, abs=1e-3)
+    assert p[hip.argmin()] == pytest.approx(hip_low_at, abs=1e-3)
+    assert math.degrees(hip.min() - hip_low) == pytest.approx(0.0, abs=0.1)
+    assert math.degrees(hip.max() - hip_peak) == pytest.approx(0.0, abs=0.1)
+    # the landmarks data/gait/winter_normal/README.md quotes are these
+    readme = " ".join((WINTER_DIR / "README.md").read_text(encoding="utf-8").split())
+    assert f"Swing peak {math.degrees(knee.max()):.1f}° at {100 * p[knee.argmax()]:.0f} %" in readme
+    hip_range = f"{math.degrees(hip.min()):.1f}° to +{math.degrees(hip.max()):.1f}°".replace("-", "\u2212")
+    assert f"Its range, {hip_range}," in readme
+    assert f"maximum at {p[hip.argmax()]:.3f} of the cycle and minimum at {p[hip.argmin()]:.3f}" in readme
+
+
+def _parabola_vertex(samples: np.ndarray, pick: Callable[[np.ndarray], np.intp]) -> tuple[float, float]:
+    """Value and phase of the vertex of the parabola through samples[i-1..i+1], i = pick(samples), on the periodic
+    2 % grid of the shipped ensemble."""
+    i, n = int(pick(samples)), samples.size
+    a, b, c = samples[(i - 1) % n], samples[i], samples[(i + 1) % n]
+    d = 0.5 * (a - c) / (a - 2.0 * b + c)
+    return float(b - 0.25 * (a - c) * d), float((i + d) / n)
 
 
 def test_left_columns_are_the_right_ones_half_a_cycle_later() -> None:
