@@ -171,6 +171,10 @@ class SourceContext(Protocol):
         """The one-line error for the field at `path` inside the component."""
         ...
 
+    def path(self, text: str) -> Path:
+        """A file path the scenario wrote: `~` expanded, relative to the scenario's folder."""
+        ...
+
 
 BuildSource = Callable[[str, Any, SourceContext], TimeSource]
 

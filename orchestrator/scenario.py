@@ -494,6 +494,9 @@ class _SourceContext:
     def fail(self, path: tuple[object, ...], problem: str) -> ScenarioError:
         return self.chk.fail(("components", self.name, *path), problem)
 
+    def path(self, text: str) -> Path:
+        return _resolve_file(self.folder, text)
+
 
 def _build_sources(spec: ScenarioFile, chk: _Checker, base: Path, plugins: Registry) -> Sources:
     """The source components, each built by its registered kind, in the scenario's order (each seeded from

@@ -11,11 +11,11 @@
 #
 # Two choices keep the plant in its linear range (measured, see README "Loop analysis"):
 # - the encoder reads 20 bits instead of 12: at 12 bits every count moves the PID's derivative term by
-#   Kd q / H = 15 PWM, and with no excitation at all the loop limit-cycles at +-16 PWM with the current at
-#   the amplifier's 10 A limit 12 % of the time; the one-sample latency, which the loop model must include,
-#   is the same at any resolution;
-# - 0.3 PWM per line (25 lines): motor speed stays below 20 rad/s, well inside the w_eps = 50 rad/s of the
-#   friction and efficiency smoothing (at 1.0 PWM it reaches 63 rad/s and the response is 0.1 dB high).
+#   Kd q / H = 15 PWM, and with no excitation at all the loop limit-cycles with the current at the
+#   amplifier's 10 A limit (README "Loop analysis" gives how often, and the command); the one-sample
+#   latency, which the loop model must include, is the same at any resolution;
+# - 0.3 PWM per line (25 lines) keeps the motor speed near or below the w_eps = 50 rad/s of the friction and
+#   efficiency smoothing, so the plant stays the linear model's.
 #
 # `kneecosim analyze scenarios/prosthesis_freqresp.yaml` runs it and compares with the model;
 # tests/analyses/test_freqresp.py asserts 1 dB / 5 deg / coherence 0.95 from 0.1 Hz to 100 Hz.

@@ -3,7 +3,6 @@ periodically (GaitReference) as a source block whose ports the master samples as
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Annotated, Literal
 
 import numpy as np
@@ -111,14 +110,6 @@ class GaitSource(TimeSource):
         }
 
 
-def _resolve_file(folder: Path, text: str) -> Path:
-    try:
-        path = Path(text).expanduser()
-    except RuntimeError:  # ~user that does not exist
-        path = Path(text)
-    return path if path.is_absolute() else folder / path
-
-
 def build_gait_source(name: str, cfg: GaitReferenceConfig, context: SourceContext) -> GaitSource:
     """Load the trial a gait_reference names (shipped, or a WBDS file pair relative to the scenario's folder);
     a problem with its files is a one-line error at the trial field."""
@@ -135,7 +126,7 @@ def build_gait_source(name: str, cfg: GaitReferenceConfig, context: SourceContex
         else:
             assert spec.ang is not None and spec.knt is not None and spec.mass_kg is not None
             assert spec.stride_s is not None
-            ang, knt = _resolve_file(context.folder, spec.ang), _resolve_file(context.folder, spec.knt)
+            ang, knt = context.path(spec.ang), context.path(spec.knt)
             for key, p in (("ang", ang), ("knt", knt)):
                 if not p.is_file():
                     raise context.fail(("trial", key), f"file '{p}' does not exist")

@@ -136,14 +136,22 @@ def test_invalid_arguments() -> None:
 # --- real walking -------------------------------------------------------------------------------
 
 STRIDES, SKIP = 6, 2  # evaluate strides 3..6: the first two include start-up and the first rescaling
-#: Measured phase RMSE (cycles) per shipped trial with the controller's defaults (observer 0.2 s), right
-#: side, thigh angle = hip - pelvic tilt as kneecosim.gait derives it. Bounds: measured + 20 %.
-PHASE_RMSE = {
-    ("WBDS01", "T01"): 0.039, ("WBDS01", "T03"): 0.033, ("WBDS01", "T05"): 0.028, ("WBDS01", "T07"): 0.038,
-    ("WBDS02", "T01"): 0.026, ("WBDS02", "T03"): 0.029, ("WBDS02", "T05"): 0.017, ("WBDS02", "T07"): 0.021,
-    ("WBDS03", "T01"): 0.033, ("WBDS03", "T03"): 0.015, ("WBDS03", "T05"): 0.048, ("WBDS03", "T07"): 0.049,
-    ("WBDS04", "T01"): 0.032, ("WBDS04", "T03"): 0.025, ("WBDS04", "T05"): 0.018, ("WBDS04", "T07"): 0.044,
-}  # fmt: skip
+#: What the phase must beat on real walking is computed per trial, not copied: (1) the portrait phase alone
+#: (time constant 0), which the observer exists to improve on; (2) the error of the mistake the anchors are
+#: there to avoid, phase 0 (heel strike) put at the thigh maximum: the distance from the trial's own thigh
+#: maximum to heel strike, in cycles. An estimator that is not closer to the truth everywhere than that places
+#: the knee template no better than ignoring where heel strike falls in the thigh's cycle.
+
+
+def rmse(err: np.ndarray) -> float:
+    return float(np.sqrt(np.mean(err**2)))
+
+
+def misanchoring_error(subject: str, trial: str) -> float:
+    """|phase of the thigh maximum - 0| in cycles, from the trial's own (periodic) thigh curve."""
+    ref = GaitReference(load_shipped_trial(subject, trial))
+    p = np.linspace(0.0, 1.0, 20001)[:-1]
+    return float(abs(wrapped(p[ref.spline("thigh_phi")(p * ref.stride_s).argmax()])))
 
 
 def winter_estimator(tau: float) -> PhaseEstimator:
@@ -168,39 +176,38 @@ def fukuchi_errors() -> dict[tuple[str, str], dict[float, np.ndarray]]:
     return out
 
 
-def test_the_table_covers_every_shipped_trial() -> None:
-    assert sorted(PHASE_RMSE) == shipped_trials()
-
-
 @pytest.mark.parametrize(("subject", "trial"), shipped_trials())
 def test_phase_error_on_every_shipped_trial(
     subject: str, trial: str, fukuchi_errors: dict[tuple[str, str], dict[float, np.ndarray]]
 ) -> None:
+    """Observer (0.2 s, the controller's default) better than the portrait phase alone, and both closer to the
+    truth everywhere than phase 0 at the thigh maximum would be (`pytest -s` prints the figures)."""
     err = fukuchi_errors[(subject, trial)]
-    rmse = float(np.sqrt(np.mean(err[0.2] ** 2)))
-    assert rmse <= 1.2 * PHASE_RMSE[(subject, trial)], f"{subject} {trial}: phase RMSE {rmse:.4f}"
-    assert np.abs(err[0.2]).max() < 0.1
-    raw = float(np.sqrt(np.mean(err[0.0] ** 2)))  # portrait phase alone: 0.024-0.067 measured
-    assert raw < 0.08, f"{subject} {trial}: portrait-only phase RMSE {raw:.4f}"
+    observer, portrait, bound = rmse(err[0.2]), rmse(err[0.0]), misanchoring_error(subject, trial)
+    print(f"\n{subject} {trial}: phase RMSE {observer:.4f} (portrait alone {portrait:.4f}), max |error| "
+          f"{np.abs(err[0.2]).max():.4f}, phase 0 at the thigh maximum would be {bound:.4f} off")  # fmt: skip
+    assert observer < portrait, f"{subject} {trial}: observer {observer:.4f}, portrait alone {portrait:.4f}"
+    assert np.abs(err[0.2]).max() < bound
+    assert portrait < bound
 
 
 def test_observer_beats_the_portrait_alone_on_average(
     fukuchi_errors: dict[tuple[str, str], dict[float, np.ndarray]],
 ) -> None:
-    """Measured mean RMSE 0.031 with the observer, 0.044 with the portrait phase alone."""
-    rmse = {tau: np.mean([np.sqrt(np.mean(e[tau] ** 2)) for e in fukuchi_errors.values()]) for tau in (0.0, 0.2)}
-    assert rmse[0.2] < 0.035 and rmse[0.0] < 0.05
-    assert rmse[0.2] < 0.8 * rmse[0.0]
+    """Over the shipped trials the observer removes at least a fifth of the portrait phase's RMSE."""
+    mean = {tau: np.mean([rmse(e[tau]) for e in fukuchi_errors.values()]) for tau in (0.0, 0.2)}
+    print(f"\nmean phase RMSE: observer {mean[0.2]:.4f}, portrait alone {mean[0.0]:.4f}")
+    assert mean[0.2] < 0.8 * mean[0.0]
 
 
 @pytest.mark.parametrize(("subject", "trial"), shipped_trials())
 def test_winter_anchors_agree_with_fukuchi_heel_strike_timing(subject: str, trial: str) -> None:
-    """Heel strike (phase 0) is not at the thigh maximum: the maximum comes at 0.85-0.91 of the cycle
-    (Winter 0.871) and the minimum at 0.48-0.58 (Winter 0.529). Anchoring phase 0 at the maximum would be
-    off by more than a tenth of a cycle on every trial."""
+    """Heel strike (phase 0) is not at the thigh maximum: on every trial the thigh's maximum and minimum fall
+    near Winter's anchors and the maximum late in the cycle (`pytest -s` prints each trial's)."""
     ref = GaitReference(load_shipped_trial(subject, trial))
     p = np.linspace(0.0, 1.0, 20001)[:-1]
     thigh = ref.spline("thigh_phi")(p * ref.stride_s)
+    print(f"\n{subject} {trial}: thigh maximum at {p[thigh.argmax()]:.3f}, minimum at {p[thigh.argmin()]:.3f}")
     assert abs(p[thigh.argmax()] - WINTER_MAX) < 0.045
     assert abs(p[thigh.argmin()] - WINTER_MIN) < 0.055
     assert p[thigh.argmax()] > 0.84
@@ -223,11 +230,11 @@ def test_default_anchors_and_scale_are_winters() -> None:
      (("WBDS04", "T01"), ("WBDS04", "T07")), (("WBDS02", "T07"), ("WBDS02", "T01"))],
 )  # fmt: skip
 def test_speed_change_on_real_walking_relocks_by_the_third_stride(
-    first: tuple[str, str], then: tuple[str, str]
+    first: tuple[str, str], then: tuple[str, str], fukuchi_errors: dict[tuple[str, str], dict[float, np.ndarray]]
 ) -> None:
     """Three strides of one trial, then the subject's other speed from its heel strike on (the thigh jumps
-    by 0.2-9.4° there). Measured: the first stride after the change has 0.09-0.16 RMSE, strides 3-6 are
-    back at the new trial's own figure."""
+    there): the first stride after the change runs on the old scale, and strides 3-6 are back within 20 % of
+    the new trial's own figure from a standing start (the same strides in `fukuchi_errors`)."""
     ref1, ref2 = (GaitReference(load_shipped_trial(*key)) for key in (first, then))
     t_switch = 3 * ref1.stride_s
     t = np.arange(0.0, t_switch + 6 * ref2.stride_s, TICK)
@@ -237,5 +244,8 @@ def test_speed_change_on_real_walking_relocks_by_the_third_stride(
     err = wrapped(run(winter_estimator(0.2), t, phi, w) - truth)
     first_stride = (~before) & (t < t_switch + ref2.stride_s)
     settled = t >= t_switch + 2 * ref2.stride_s
-    assert np.sqrt(np.mean(err[first_stride] ** 2)) > 0.08
-    assert np.sqrt(np.mean(err[settled] ** 2)) <= 1.2 * PHASE_RMSE[then]
+    own = rmse(fukuchi_errors[then][0.2])
+    print(f"\n{first} -> {then}: RMSE {rmse(err[first_stride]):.4f} in the first stride after the change, "
+          f"{rmse(err[settled]):.4f} in strides 3-6 ({own:.4f} on {then} alone)")  # fmt: skip
+    assert rmse(err[first_stride]) > 2.0 * own  # the change is seen: the test can tell relocking from not
+    assert rmse(err[settled]) <= 1.2 * own

@@ -1,6 +1,7 @@
 """Analytic checks of Clutch.fmu's disc stack (fmus/Clutch/README.md eq. 4-7, "Stick and slip"): normal force
 from the motor datasheet, 115 N.m holding torque, break-away at tau_limit, kinetic/static ratio, chattering,
-engagement and release after a power loss."""
+engagement and release after a power loss. The figures README "Engagement and release" and "Stick and slip"
+quote are computed here (`pytest -s` prints them) and checked against the README text."""
 
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ import numpy as np
 import pytest
 from clutch_support import H, Value, clutch, run
 from fmpy.validation import validate_fmu
+from fmu_support import readme_quotes, spec_start
 from scipy.optimize import brentq
 
 from orchestrator.paths import fmu_path
@@ -45,6 +47,7 @@ SPEC = {
     "hall.gain": 5000.0,
 }
 README = Path(__file__).resolve().parents[2] / "fmus" / "Clutch" / "README.md"
+BREAKAWAY_SETTINGS = [20.0, 50.0, 80.0, 115.0, 200.0]  # tau_limit, N.m: README "Stick and slip" lists them
 RELEASE_TIME_DOCUMENTED = 0.010  # README "Engagement and release": F_n = 0 within 10 ms of a power loss
 
 
@@ -130,6 +133,37 @@ def test_first_contact_time_of_the_plate(clutch_dir: Path) -> None:
     measured = np.argmax(rows[:, 0] > 0.0) * step
     # later by the 0.2 ms current loop and the screw's viscous friction (0.04 of critical)
     assert 0.0 < measured - t_contact < 0.4e-3, (measured, t_contact)
+    quoted = f"closes the gap in {measured * 1e3:.1f} ms (undamped estimate {t_contact * 1e3:.1f} ms"
+    print(f"\nClutch README, Engagement and release: {quoted})")
+    assert readme_quotes("Clutch", quoted), quoted
+
+
+def test_engagement_transient_is_the_one_the_readme_quotes(clutch_dir: Path) -> None:
+    """The 162 kg reflected mass hits the stack: peak F_n and capacity, settling to 2 % of the static F_n, and the
+    capacity peak at the 80 N.m setting (10 us steps; `pytest -s` prints the figures the README quotes)."""
+    step, n = 1e-5, 10000
+    peaks = {}
+    for tau_limit in (TAU_HOLD, TAU_LIMIT):
+        with clutch(clutch_dir, {"tau_limit": tau_limit}) as h:
+            rows = run(h, ["engage"], lambda t: [1.0], ["normal_force", "tau_capacity"], n, step)
+        fn, cap = rows.T
+        final = static_normal_force(current_for(tau_limit))  # eq. 6 at rest, the value it settles to
+        assert fn[-1] == pytest.approx(final, rel=5e-3)
+        assert cap[-1] == pytest.approx(tau_limit, rel=5e-3)
+        outside = np.flatnonzero(np.abs(fn - final) > 0.02 * final)
+        assert outside[-1] < n - 1000  # settled well before the end of the run
+        peaks[tau_limit] = (float(fn.max()), float(cap.max()), (outside[-1] + 1) * step)
+    fn_peak, cap_peak, settle = peaks[TAU_HOLD]
+    ratio = fn_peak / static_normal_force(I_NOM)
+    assert ratio > 1.0  # the plate arrives at the stack moving: an overshoot
+    quoted = [
+        f"F_n overshoots to {fn_peak:.0f} N ({ratio:.2f} × the final value; capacity {cap_peak:.0f} N·m)",
+        f"settles within 2 % after {settle * 1e3:.0f} ms",
+        f"the transient capacity peaks at {peaks[TAU_LIMIT][1]:.0f} N·m",
+    ]
+    print("\nClutch README, Engagement and release: " + "; ".join(quoted))
+    for text in quoted:
+        assert readme_quotes("Clutch", text), text
 
 
 def breakaway(h: FmuHandle, rate: float, n: int) -> np.ndarray:
@@ -157,6 +191,9 @@ def test_holding_torque_at_nominal_current(clutch_dir: Path) -> None:
     assert hold == pytest.approx(TAU_HOLD, abs=2.0)
     assert hold == pytest.approx(TAU_HOLD, abs=0.1)  # the torque grows 0.06 N.m per step at this rate
     assert switches == 1.0
+    quoted = f"holding torque {hold:.1f} N·m at the nominal current"
+    print(f"\nClutch README, Stick and slip: {quoted}")
+    assert readme_quotes("Clutch", quoted), quoted
 
 
 def test_80_nm_setting_sticks_below_and_slips_above(clutch_dir: Path) -> None:
@@ -185,9 +222,10 @@ def test_80_nm_setting_sticks_below_and_slips_above(clutch_dir: Path) -> None:
     slipping = tau[first_slip + 50 :]
     np.testing.assert_allclose(slipping, SPEC["mu_k_ratio"] * TAU_LIMIT, rtol=1e-3)
     assert switches == 1.0
+    print(f"\nClutch README, Stick and slip: after the 80 N·m break-away {slipping.mean() / TAU_LIMIT:.3f} × static")
 
 
-@pytest.mark.parametrize("tau_limit", [20.0, 50.0, 80.0, 115.0, 200.0])
+@pytest.mark.parametrize("tau_limit", BREAKAWAY_SETTINGS)
 def test_breakaway_torque_is_the_tau_limit_parameter(clutch_dir: Path, tau_limit: float) -> None:
     """For any tau_limit the holding current is the closed-form current_for(tau_limit) (the capacity is affine
     in i through i_engage and (i_nom, 115 N.m)), and a slowly pushed knee breaks the stack loose at tau_limit."""
@@ -201,8 +239,25 @@ def test_breakaway_torque_is_the_tau_limit_parameter(clutch_dir: Path, tau_limit
     first_slip = int(np.argmax(stuck < 0.5))
     assert first_slip > 0 and np.all(stuck[:first_slip] == 1.0)
     hold = float(np.max(tau[:first_slip]))
-    # the torque grows by at most 0.06 N.m x tau_limit / 80 per 1 ms step at this push rate
-    assert tau_limit - 0.1 * tau_limit / TAU_LIMIT < hold <= tau_limit
+    # per 1 ms step the cuff (k_cuff, against the held tibial link) raises the torque at the crank by
+    # k_cuff rate H / r: the last held sample lies within one such increment below tau_limit
+    increment = spec_start("Clutch", "k_cuff") * rate * H / rows[first_slip - 1, 4]
+    np.testing.assert_allclose(np.diff(tau[first_slip - 20 : first_slip]), increment, rtol=1e-3)
+    assert tau_limit - increment < hold <= tau_limit
+    quoted = [f"at {hold / tau_limit:.4f} τ_lim", f"= {increment / tau_limit * 100:.3f} % of τ_lim per step"]
+    print(
+        f"\nClutch README, Stick and slip: tau_lim {tau_limit:g} N·m, break-away "
+        + ", raising the torque by k_cuff w H / r ".join(quoted)
+    )
+    for text in quoted:
+        assert readme_quotes("Clutch", text), text
+
+
+def test_readme_lists_the_holding_currents_of_the_breakaway_settings() -> None:
+    """The i_hold list of README "Stick and slip" is current_for (eq. 7a) of the settings tested above."""
+    quoted = "i_hold = " + ", ".join(f"{current_for(tau):.3f}" for tau in BREAKAWAY_SETTINGS) + " A"
+    print(f"\nClutch README, Stick and slip: {quoted}")
+    assert readme_quotes("Clutch", quoted), quoted
 
 
 def test_engage_is_a_fraction_of_the_holding_current(clutch_dir: Path) -> None:
@@ -233,6 +288,9 @@ def test_kinetic_torque_in_a_steady_slip_without_chattering(clutch_dir: Path) ->
     steady = slice(500, None)
     np.testing.assert_allclose(np.abs(tau[steady]) / cap[steady], SPEC["mu_k_ratio"], rtol=1e-2)
     np.testing.assert_allclose(slip[steady], -2.0, atol=1e-3)
+    quoted = f"kinetic torque {float(np.mean(np.abs(tau[steady]) / cap[steady])):.3f} × static"
+    print(f"\nClutch README, Stick and slip: {quoted} in a steady slip")
+    assert readme_quotes("Clutch", quoted), quoted
     # the crank lags: friction drags it forward (+) and the barrel is braked (-)
     assert np.all(tau[steady] > 0.0)
 
@@ -294,7 +352,6 @@ def release_time_closed_form() -> float:
 def test_release_after_power_loss_matches_the_closed_form(clutch_dir: Path) -> None:
     """power_ok = false: the normal force vanishes at the closed-form time (9.2 ms) to 20 us; the knee is let go."""
     t_release = release_time_closed_form()
-    assert f"closed-form solution of eq. 6: {t_release * 1e3:.2f} ms" in README.read_text(encoding="utf-8")
     step = 1e-5
     with clutch(clutch_dir, {"init_engaged": True, "tau_limit": TAU_HOLD}, {"engage": 1.0, "knee.phi": 0.55}) as h:
         assert h.get_value("t_release_current") == pytest.approx(SPEC["motor.L"] / R_MOTOR, rel=1e-12)
@@ -314,6 +371,10 @@ def test_release_after_power_loss_matches_the_closed_form(clutch_dir: Path) -> N
     assert measured == pytest.approx(t_release, abs=20e-6)
     tau_e = SPEC["motor.L"] / R_MOTOR
     assert current[50] == pytest.approx(I_NOM * math.exp(-50 * step / tau_e), rel=1e-3)  # L/R decay, eq. 4
+    assert current[100] < 0.01 * I_NOM  # "gone within 1 ms": exp(-1 ms / 0.21 ms) < 1 %
+    quoted = f"closed-form solution of eq. 6: {t_release * 1e3:.2f} ms; FMU at 10 µs steps: {measured * 1e3:.2f} ms"
+    print(f"\nClutch README, Engagement and release: {quoted}")
+    assert readme_quotes("Clutch", quoted), quoted
     assert np.all(fn[int(measured / step) :] == 0.0)
     # the stack lets go of the loaded crank while the capacity drops through the load
     slip_at = np.argmax(stuck < 0.5)
@@ -332,6 +393,44 @@ def test_release_is_within_the_documented_time_at_1ms(clutch_dir: Path) -> None:
     assert rows[k_doc - 2, 0] > 0.0  # still some force 8 ms after the failure: the bound is not loose
     assert np.all(rows[k_doc:, 0] == 0.0) and np.all(rows[k_doc:, 1] == 0.0)
     assert rows[-1, 2] < SPEC["stack.gap"]  # the return spring has pulled the plate off the stack
+
+
+def test_released_clutch_knee_torque_is_eq_9(clutch_dir: Path) -> None:
+    """Released under a 0.3 rad, 1 Hz knee swing the shank feels eq. 9 of the tibial link's own motion only:
+    (J_t + J_c r^2) a + J_c r r' w^2 + r tau_b tanh(r w / w_b) + b_drag r^2 w; `pytest -s` prints the peak and the
+    two parts of it the README quotes."""
+    amp, om, th0 = 0.3, 2.0 * math.pi, 0.6
+
+    def knee(t: float) -> list[float]:
+        return [th0 + amp * math.sin(om * t), amp * om * math.cos(om * t), -amp * om**2 * math.sin(om * t)]
+
+    with clutch(clutch_dir, {}, {"knee.phi": th0, "knee.w": amp * om}) as h:
+        rows = run(h, ["knee.phi", "knee.w", "knee.a"], knee, ["knee.tau", "ratio", "stuck", "tibia.w"], 2000)
+    t = np.arange(2000) * H
+    tau, r, stuck, w = rows.T
+    assert np.all(stuck == 0.0)
+    j_t, j_c = spec_start("Clutch", "J_tibial"), spec_start("Clutch", "J_crank")
+    tau_b, w_b = spec_start("Clutch", "tau_bearing"), spec_start("Clutch", "w_bearing")
+    inertia = j_t + j_c * r**2
+    expected = -(
+        inertia * np.gradient(w, H)
+        + j_c * r * np.gradient(r, H) * w  # J_c r r' w^2, with r' w = dr/dt
+        + r * tau_b * np.tanh(r * w / w_b)
+        + spec_start("Clutch", "b_drag") * r**2 * w
+    )
+    steady = t > 0.3
+    np.testing.assert_allclose(tau[steady], expected[steady], atol=1e-3)  # finite differences of 1 ms samples
+    peak = float(np.abs(tau[steady]).max())
+    assert peak == pytest.approx(float(np.abs(expected[steady]).max()), abs=1e-4)
+    quoted = [
+        f"peak |knee.tau| = {peak:.3f} N·m",
+        f"inertia {float(inertia.mean()) * 1e3:.1f}e-3 kg·m² at the knee",
+        f"plus {float(np.mean(r * tau_b)):.2f} N·m of bearing friction",
+    ]
+    print("\nClutch README, Stick and slip: released, " + ", ".join(quoted))
+    readme = " ".join(README.read_text(encoding="utf-8").split())  # verbatim: the README writes e-3 with a hyphen
+    for text in quoted:
+        assert text in readme, text
 
 
 @pytest.mark.parametrize(

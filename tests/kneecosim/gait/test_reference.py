@@ -49,7 +49,11 @@ def test_spline_reproduces_the_ramp_corrected_samples(shipped_sides: list[WbdsTr
 
 
 def test_closure_mismatch(shipped_sides: list[WbdsTrial]) -> None:
-    """Measured: angles within +-0.0076 rad (0.43 deg, knee), knee moment within +-0.58 N·m."""
+    """The ramp removed is the file's end-to-start mismatch: below 0.01 rad for angles and 1 N·m for the knee
+    moment on every trial side (`pytest -s` prints the largest)."""
+    for key in SIGNALS:
+        worst = max(abs(GaitReference(trial).closure_mismatch[key]) for trial in shipped_sides)
+        print(f"\nlargest closure mismatch of {key}: {worst:.4f}", end="")
     for trial in shipped_sides:
         ref = GaitReference(trial)
         for key in SIGNALS:
@@ -72,11 +76,12 @@ def test_remove_closure_ramp_on_a_drifting_signal() -> None:
 def test_velocity_and_acceleration_agree_with_central_differences(shipped_sides: list[WbdsTrial]) -> None:
     """Spline derivatives vs 4th-order differences of the same (ramp-corrected) 101 samples.
 
-    Measured max |difference|: velocity 0.0005-0.015 rad/s (thigh), 0.003-0.057 rad/s (knee), rms
-    <= 0.009 rad/s, against peaks of 1.6-4.9 and 3.1-9.5 rad/s; the largest sit at 0-5 % of slow
-    trials, where heel strike leaves a kink in the mean knee angle. Acceleration within 2.7 rad/s^2
-    (peaks 10-195 rad/s^2).
+    Bounds (per trial side): max |velocity difference| 0.02 rad/s (thigh), 0.08 rad/s (knee), rms 0.012 rad/s,
+    acceleration 3.5 rad/s^2, small against the peaks of walking; the largest differences sit early in the
+    cycle of slow trials, where heel strike leaves a kink in the mean knee angle. `pytest -s` prints the
+    largest of each.
     """
+    worst: dict[str, float] = {}
     for trial in shipped_sides:
         ref = GaitReference(trial)
         out = ref.sample(ref.sample_times_s)
@@ -85,9 +90,15 @@ def test_velocity_and_acceleration_agree_with_central_differences(shipped_sides:
             prefix = key.split("_")[0]
             diff_w = out[prefix + "_w"] - central_diff_4(ref.cycle_samples[key], h)
             diff_a = out[prefix + "_a"] - central_diff2_4(ref.cycle_samples[key], h)
+            for name, value in (
+                (f"{key} velocity", np.max(np.abs(diff_w))),
+                (f"{key} acceleration", np.max(np.abs(diff_a))),
+            ):
+                worst[name] = max(worst.get(name, 0.0), float(value))
             assert np.max(np.abs(diff_w)) < bound_w, (trial.name, trial.side, key)
             assert np.sqrt(np.mean(diff_w**2)) < 0.012, (trial.name, trial.side, key)
             assert np.max(np.abs(diff_a)) < 3.5, (trial.name, trial.side, key)
+    print("\nlargest |spline - central difference|: " + ", ".join(f"{k} {v:.4f}" for k, v in worst.items()))
 
 
 def test_velocity_and_acceleration_are_derivatives_of_the_angle(reference: GaitReference) -> None:

@@ -111,10 +111,10 @@ def test_users_own_trial_from_a_copy(tmp_path: Path) -> None:
 def test_thigh_derivation_matches_the_independent_foot_angle_chain(shipped_sides: list[WbdsTrial]) -> None:
     """thigh - knee + ankle (the foot in the lab, toes-up +) must reproduce the file's FootAngleZ.
 
-    Measured mean |difference| over the cycle: 0.50-2.81 deg per trial and side (largest WBDS04 right,
-    up to ~8 deg near heel strike where the foot is inclined and out-of-plane rotation matters), mean of
-    all 1.2 deg. With the pelvis sign reversed (thigh = hip + tilt) it is 9-32 deg, so the bound of 3.5 deg
-    separates the two derivations for every trial.
+    The mean |difference| over the cycle stays below 3.5 deg on every trial and side (it is largest near heel
+    strike, where the foot is inclined and out-of-plane rotation matters), and the same chain with the pelvis
+    sign reversed (thigh = hip + tilt) is at least 3 times further off on every one, so the bound separates the
+    two derivations; `pytest -s` prints both ranges.
     """
     discrepancies = []
     for tr in shipped_sides:
@@ -124,12 +124,19 @@ def test_thigh_derivation_matches_the_independent_foot_angle_chain(shipped_sides
         wrong_mad_deg = float(np.degrees(np.mean(np.abs(wrong - tr.foot_rad))))
         assert mad_deg < 3.5, (tr.name, tr.side, mad_deg)
         assert wrong_mad_deg > 3.0 * mad_deg, (tr.name, tr.side, wrong_mad_deg)
-        discrepancies.append(mad_deg)
-    assert float(np.mean(discrepancies)) < 1.5
+        discrepancies.append((mad_deg, wrong_mad_deg))
+    right, wrong = np.array(discrepancies).T
+    print(f"\nfoot-angle chain: mean |difference| {right.min():.2f}-{right.max():.2f} deg (mean {right.mean():.2f}); "
+          f"with the pelvis sign reversed {wrong.min():.1f}-{wrong.max():.1f} deg")  # fmt: skip
+    assert float(np.mean(right)) < 1.5
 
 
 def test_toe_off_fractions(shipped_sides: list[WbdsTrial]) -> None:
-    """Force falling through 20 N (default): 0.58-0.61 at the fastest speed (right), up to 0.72 at the slowest."""
+    """Toe-off where the force falls through 20 N (default): within 0.58-0.78 of the cycle on every trial side,
+    within 0.58-0.61 at the fastest speed on the right (`pytest -s` prints the range per speed)."""
+    for speed in ("T01", "T03", "T05", "T07"):
+        fractions = [tr.toe_off_fraction for tr in shipped_sides if tr.name.endswith(speed)]
+        print(f"\ntoe-off at {speed}: {min(fractions):.3f}-{max(fractions):.3f}", end="")
     for tr in shipped_sides:
         assert 0.58 <= tr.toe_off_fraction <= 0.78, (tr.name, tr.side, tr.toe_off_fraction)
         i = int(np.searchsorted(tr.phase, tr.toe_off_fraction))
@@ -142,7 +149,8 @@ def test_toe_off_fractions(shipped_sides: list[WbdsTrial]) -> None:
 
 
 def test_toe_off_threshold_skips_a_small_force_tail(tmp_path: Path) -> None:
-    """WBDS01 T07 left keeps ~2 N on the plate until 67 %: at 0 N toe-off reads 0.68, at 20 N about 0.61."""
+    """WBDS01 T07 left keeps a small force on the plate after toe-off: at a 0 N threshold toe-off reads 0.68 of
+    the cycle, at 20 N it is 0.60-0.62 (the asserted values)."""
     ang, knt = trial_paths("WBDS01", "T07")
     at_zero = load_wbds_trial(ang, knt, mass_kg=74.3, stride_s=0.9511, side="L", toe_off_threshold_N=0.0)
     at_20n = load_wbds_trial(ang, knt, mass_kg=74.3, stride_s=0.9511, side="L", toe_off_threshold_N=20.0)
@@ -161,7 +169,11 @@ def test_find_toe_off_interpolates_between_samples() -> None:
 
 
 def test_knee_flexion_peaks_in_swing(shipped_sides: list[WbdsTrial]) -> None:
-    """Peak knee flexion 47.5-68.9 deg at 72-80 % of the cycle; 58.7-68.9 deg at the two faster speeds."""
+    """Peak knee flexion after toe-off, 45-70 deg on every trial side and 55-70 deg at the two faster speeds
+    (`pytest -s` prints the measured ranges)."""
+    peaks = [(math.degrees(float(tr.knee_rad.max())), float(tr.phase[np.argmax(tr.knee_rad)])) for tr in shipped_sides]
+    deg, at = np.array(peaks).T
+    print(f"\npeak knee flexion {deg.min():.1f}-{deg.max():.1f} deg at {at.min():.2f}-{at.max():.2f} of the cycle")
     for tr in shipped_sides:
         peak_deg = math.degrees(float(tr.knee_rad.max()))
         peak_phase = float(tr.phase[np.argmax(tr.knee_rad)])
@@ -174,16 +186,18 @@ def test_knee_flexion_peaks_in_swing(shipped_sides: list[WbdsTrial]) -> None:
 def test_knee_moment_sign_early_stance_extensor_late_swing_flexor(shipped_sides: list[WbdsTrial]) -> None:
     """Flexion + convention: an extensor moment (early stance) is negative, a flexor one (late swing) +.
 
-    Late swing: every trial has a flexion moment above 0.07 N·m/kg after 80 % (measured 0.09-0.55).
-    Early stance (5-25 %): at T05/T07, 14 of 16 trial-sides dip below -0.05 N·m/kg; WBDS02's right knee
-    has no early-stance extensor moment at those speeds (measured +0.24 and -0.045 N·m/kg).
+    Late swing: every trial has a flexion moment above 0.07 N·m/kg after 80 %. Early stance (5-25 %): at
+    T05/T07 at least 3 of the 4 subjects on each side dip below -0.05 N·m/kg (WBDS02's right knee has no
+    early-stance extensor moment at those speeds). `pytest -s` prints the measured figures.
     """
     early_extensor = {}
     for tr in shipped_sides:
         per_kg = tr.knee_moment_Nm / tr.mass_kg
         late_swing = per_kg[tr.phase >= 0.8]
-        assert late_swing.max() > 0.07, (tr.name, tr.side)
         early = per_kg[(tr.phase >= 0.05) & (tr.phase <= 0.25)]
+        figures = f"late-swing peak {late_swing.max():+.3f}, early-stance min {early.min():+.3f} N·m/kg"
+        print(f"\n{tr.name} {tr.side}: {figures}", end="")
+        assert late_swing.max() > 0.07, (tr.name, tr.side)
         early_extensor[(tr.name, tr.side)] = bool(early.min() < -0.05)
     for speed in ("T05", "T07"):
         for side in ("R", "L"):
@@ -193,7 +207,7 @@ def test_knee_moment_sign_early_stance_extensor_late_swing_flexor(shipped_sides:
 
 
 def test_ground_reaction_force_signs(shipped_sides: list[WbdsTrial]) -> None:
-    """Vertical + up (peak 0.95-1.25 body weights); fore-aft braking (negative) early, propulsion late."""
+    """Vertical + up (peak 0.9-1.35 body weights); fore-aft braking (negative) early, propulsion late."""
     for tr in shipped_sides:
         per_kg_x = tr.grf_fore_aft_N / tr.mass_kg
         assert per_kg_x[tr.phase < 0.2].min() < -0.15, tr.name
@@ -204,7 +218,8 @@ def test_ground_reaction_force_signs(shipped_sides: list[WbdsTrial]) -> None:
 
 
 def test_thigh_angle_range(shipped_sides: list[WbdsTrial]) -> None:
-    """Thigh from vertical: forward 15-25 deg near heel strike, back 9-23 deg in terminal stance."""
+    """Thigh from vertical: forward 15-27 deg near heel strike, back 8-24 deg in terminal stance (the asserted
+    bounds)."""
     for tr in shipped_sides:
         assert 15.0 < math.degrees(float(tr.thigh_rad.max())) < 27.0, tr.name
         assert -24.0 < math.degrees(float(tr.thigh_rad.min())) < -8.0, tr.name
@@ -213,8 +228,6 @@ def test_thigh_angle_range(shipped_sides: list[WbdsTrial]) -> None:
 
 
 # --- bad input --------------------------------------------------------------------------------------
-
-
 
 
 def test_missing_file(tmp_path: Path) -> None:
