@@ -210,3 +210,7 @@ class Registrar(Protocol):
     def add_duration_unit(self, name: str, unit: DurationUnit) -> None: ...
 
     def add_plot_decoration(self, name: str, decoration: PlotDecoration) -> None: ...
+
+    def add_command(
+        self, name: str, help: str, configure: Callable[[Any], None], run: Callable[[Any], int]
+    ) -> None: ...  # configure(argparse parser), run(argparse namespace) -> exit code

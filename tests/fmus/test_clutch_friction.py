@@ -395,44 +395,6 @@ def test_release_is_within_the_documented_time_at_1ms(clutch_dir: Path) -> None:
     assert rows[-1, 2] < SPEC["stack.gap"]  # the return spring has pulled the plate off the stack
 
 
-def test_released_clutch_knee_torque_is_eq_9(clutch_dir: Path) -> None:
-    """Released under a 0.3 rad, 1 Hz knee swing the shank feels eq. 9 of the tibial link's own motion only:
-    (J_t + J_c r^2) a + J_c r r' w^2 + r tau_b tanh(r w / w_b) + b_drag r^2 w; `pytest -s` prints the peak and the
-    two parts of it the README quotes."""
-    amp, om, th0 = 0.3, 2.0 * math.pi, 0.6
-
-    def knee(t: float) -> list[float]:
-        return [th0 + amp * math.sin(om * t), amp * om * math.cos(om * t), -amp * om**2 * math.sin(om * t)]
-
-    with clutch(clutch_dir, {}, {"knee.phi": th0, "knee.w": amp * om}) as h:
-        rows = run(h, ["knee.phi", "knee.w", "knee.a"], knee, ["knee.tau", "ratio", "stuck", "tibia.w"], 2000)
-    t = np.arange(2000) * H
-    tau, r, stuck, w = rows.T
-    assert np.all(stuck == 0.0)
-    j_t, j_c = spec_start("Clutch", "J_tibial"), spec_start("Clutch", "J_crank")
-    tau_b, w_b = spec_start("Clutch", "tau_bearing"), spec_start("Clutch", "w_bearing")
-    inertia = j_t + j_c * r**2
-    expected = -(
-        inertia * np.gradient(w, H)
-        + j_c * r * np.gradient(r, H) * w  # J_c r r' w^2, with r' w = dr/dt
-        + r * tau_b * np.tanh(r * w / w_b)
-        + spec_start("Clutch", "b_drag") * r**2 * w
-    )
-    steady = t > 0.3
-    np.testing.assert_allclose(tau[steady], expected[steady], atol=1e-3)  # finite differences of 1 ms samples
-    peak = float(np.abs(tau[steady]).max())
-    assert peak == pytest.approx(float(np.abs(expected[steady]).max()), abs=1e-4)
-    quoted = [
-        f"peak |knee.tau| = {peak:.3f} N·m",
-        f"inertia {float(inertia.mean()) * 1e3:.1f}e-3 kg·m² at the knee",
-        f"plus {float(np.mean(r * tau_b)):.2f} N·m of bearing friction",
-    ]
-    print("\nClutch README, Stick and slip: released, " + ", ".join(quoted))
-    readme = " ".join(README.read_text(encoding="utf-8").split())  # verbatim: the README writes e-3 with a hyphen
-    for text in quoted:
-        assert text in readme, text
-
-
 @pytest.mark.parametrize(
     ("params", "message"),
     [

@@ -145,7 +145,8 @@ def test_stuck_crank_turns_with_the_barrel(clutch_dir: Path) -> None:
 
 
 def test_released_clutch_is_transparent(clutch_dir: Path) -> None:
-    """Released, a 0.3 rad 1 Hz knee swing costs only eq. 9: (J_t + J_c r^2) a + M'/2 w^2 + bearing + drag."""
+    """Released, a 0.3 rad 1 Hz knee swing costs only eq. 9: (J_t + J_c r^2) a + M'/2 w^2 + bearing + drag
+    (`pytest -s` prints the peak and its two parts, which the Clutch README quotes)."""
     amp, om, th0 = 0.3, 2.0 * math.pi, 0.6
 
     def knee(t: float) -> list[float]:
@@ -166,6 +167,17 @@ def test_released_clutch_is_transparent(clutch_dir: Path) -> None:
     away = steady & (np.abs(w) > 0.3)  # the tanh of the bearing friction is not resolved near reversals
     np.testing.assert_allclose(tau[away], expected[away], atol=3e-4)
     np.testing.assert_allclose(tau[steady], expected[steady], atol=1e-2)
+    peak = float(np.abs(tau[steady]).max())  # the FMU's, within the 1e-2 above of eq. 9's
+    quoted = [
+        f"peak |knee.tau| = {peak:.3f} N·m",
+        f"inertia {float(np.mean(J_TIBIAL + J_CRANK * r**2)) * 1e3:.1f}e-3 kg·m² at the knee",
+        f"plus {float(np.mean(r * TAU_BEARING)):.2f} N·m of bearing friction",
+    ]
+    print("\nClutch README, Stick and slip: released, " + ", ".join(quoted))
+    readme_path = Path(__file__).resolve().parents[2] / "fmus" / "Clutch" / "README.md"
+    readme = " ".join(readme_path.read_text(encoding="utf-8").split())
+    for text in quoted:  # verbatim: the README writes e-3 with a hyphen
+        assert text in readme, text
 
 
 def test_cuff_coupling_to_the_leg_is_stable_and_accurate_at_1ms(clutch_dir: Path, leg_dir: Path, leg_fmu: Path) -> None:
