@@ -35,6 +35,7 @@ demo: fmus
 test: fmus valgrind
 	$(BIN)/ruff check .
 	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q examples  # a user project of its own (examples/pytest.ini): the pytest plug-in as users run it
 
 # The FMU memory tests run the binaries under valgrind; install it (Debian package) where it is missing.
 valgrind:

@@ -17,3 +17,15 @@ class Gain(Controller):
 
     def step(self, t: float, inputs: np.ndarray) -> np.ndarray:
         return self.values["k"] * inputs
+
+
+class Sum(Controller):
+    """y = u + d, sampled at the block's rate: an excitation d added to the signal u on its way to an input, as
+    `kneecosim freqresp` wires it (unclipped; PlantInputInjection clips to a PWM range). Its ports take the
+    unit of whatever is connected ('*'); u is a constant when nothing drives the input."""
+
+    inputs = (Port("u", "*", "the signal (or constant) the input had"), Port("d", "*", "the excitation"))
+    outputs = (Port("y", "*", "u + d"),)
+
+    def step(self, t: float, inputs: np.ndarray) -> np.ndarray:
+        return np.array([float(inputs[0]) + float(inputs[1])])

@@ -1,12 +1,13 @@
 """Frequency-response validation of the knee drive's linear model: run a scenario whose PWM carries a periodic
 multisine, estimate the plant pwm -> knee angle (and the loop gain) line by line, compare with the model.
 
-Estimator: per period, the DFT at each excited line (the multisine is exactly periodic on the period, so there
-is no leakage once transients have died). With the excitation d as instrument, cross-spectra summed over the
-periods give P = S_d,theta / S_d,pwm and L = -S_d,c / S_d,pwm (c the controller's share of the PWM, pwm = c + d):
-the ratio of two H1 estimates, unbiased in a closed loop where an H1 from pwm to theta would pick up whatever
-the feedback feeds back (here the encoder's quantization). Coherence is the magnitude-squared coherence of
-pwm and theta over the periods; with several phase realizations, nonlinear distortion lowers it.
+Estimator (the generic one, analyses/freqresp/estimate.py): per period, the DFT at each excited line (the
+multisine is exactly periodic on the period, so there is no leakage once transients have died). With the
+excitation d as instrument, cross-spectra summed over the periods give P = S_d,theta / S_d,pwm and
+L = -S_d,c / S_d,pwm (c the controller's share of the PWM, pwm = c + d): the ratio of two H1 estimates,
+unbiased in a closed loop where an H1 from pwm to theta would pick up whatever the feedback feeds back (here
+the encoder's quantization). Coherence is the magnitude-squared coherence of pwm and theta over the periods;
+with several phase realizations, nonlinear distortion lowers it.
 """
 
 from __future__ import annotations
@@ -17,6 +18,8 @@ from typing import Any
 
 import numpy as np
 
+from analyses.freqresp.analysis import signals_of
+from analyses.freqresp.estimate import Comparison, compare, estimate, period_starts
 from analyses.knee_loop.loop import (
     build_drive,
     default_operating_point,
@@ -27,8 +30,6 @@ from analyses.knee_loop.loop import (
 )
 from analyses.knee_loop.loop_analysis import PidGains, frequency_response, loop_gain
 from controllers.excitation import PlantInputInjection
-from orchestrator.errors import RunError
-from orchestrator.master import run_master
 from orchestrator.scenario import Scenario
 from orchestrator.scenario_schema import MultisineSignal, SignalSourceConfig
 from orchestrator.sources import multisine_lines
@@ -113,23 +114,14 @@ class LineEstimates:
 def period_blocks(spec: MultisineSignal, n_per_period: int, n_samples: int) -> list[int]:
     """Start samples of the periods that are used: every period but the first of each realization (its
     transient), within the run."""
-    starts = []
-    total = n_samples // n_per_period
-    for p in range(total):
-        if p % spec.periods_per_realization != 0:
-            starts.append(p * n_per_period)
-    return starts
-
-
-def _lines(x: np.ndarray, starts: list[int], n: int, k: np.ndarray) -> np.ndarray:
-    blocks = np.stack([x[s : s + n] for s in starts])
-    return np.fft.rfft(blocks, axis=1)[:, k]
+    return period_starts(n_per_period, n_samples, spec.periods_per_realization, settle=1)
 
 
 def estimate_lines(
     signals: dict[str, np.ndarray], experiment: Experiment, step_s: float, n_samples: int | None = None
 ) -> LineEstimates:
-    """Per-line estimates from recorded signals at every tick ('component.port' -> values)."""
+    """Per-line estimates from recorded signals at every tick ('component.port' -> values), by the generic
+    estimator (analyses/freqresp/estimate.py) with the excitation as instrument."""
     spec = experiment.spec
     n = round(spec.period_s / step_s)
     k, _ = multisine_lines(spec)
@@ -138,30 +130,19 @@ def estimate_lines(
     starts = period_blocks(spec, n, n_samples)
     if not starts:
         raise ValueError("the run holds no period after the transient one of its realization")
-    D = _lines(d, starts, n, k)
-    U = _lines(signals[experiment.plant_input], starts, n, k)
-    Y = _lines(signals[experiment.plant_output], starts, n, k)
-
-    def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        return np.sum(a * np.conj(b), axis=0)
-
-    S_dd, S_uu, S_yy = (cross(X, X).real for X in (D, U, Y))
-    S_ud, S_yd, S_yu = cross(U, D), cross(Y, D), cross(Y, U)
-    loop = coherence_loop = None
-    if experiment.controller_output is not None:
-        Cc = _lines(signals[experiment.controller_output], starts, n, k)
-        loop = -cross(Cc, D) / S_ud
-        coherence_loop = np.abs(cross(Cc, U)) ** 2 / (S_uu * cross(Cc, Cc).real)
-    coherence_exc = np.minimum(np.abs(S_ud) ** 2 / (S_dd * S_uu), np.abs(S_yd) ** 2 / (S_dd * S_yy))
-    used = np.concatenate([signals[experiment.plant_output][s : s + n] for s in starts])
+    y = signals[experiment.plant_output]
+    feedback = None if experiment.controller_output is None else signals[experiment.controller_output]
+    est = estimate(d, signals[experiment.plant_input], {"y": y}, k, spec.period_s, starts, n, feedback)
+    response = est.outputs["y"]
+    used = np.concatenate([y[s : s + n] for s in starts])
     return LineEstimates(
-        f_hz=k / spec.period_s,
-        plant=S_yd / S_ud,
-        loop=loop,
-        coherence=np.abs(S_yu) ** 2 / (S_uu * S_yy),
-        coherence_excitation=coherence_exc,
-        coherence_loop=coherence_loop,
-        periods=len(starts),
+        f_hz=est.f_hz,
+        plant=response.frf,
+        loop=est.loop,
+        coherence=response.coherence,
+        coherence_excitation=response.coherence_excitation,
+        coherence_loop=est.coherence_loop,
+        periods=est.periods,
         theta_mean=float(used.mean()),
     )
 
@@ -173,14 +154,7 @@ def run_experiment(scenario: Scenario) -> tuple[Experiment, LineEstimates, dict[
         raise scenario_error(
             scenario, ("recording", "decimation"), "a frequency response needs every tick (decimation 1)"
         )
-    result = run_master(scenario)
-    if result.error is not None:
-        raise RunError(f"{scenario.file}: run stopped: {result.error}")
-    signals = {
-        f"{comp}.{port.name}": values[:, j]
-        for comp, (ports, values) in result.channels.items()
-        for j, port in enumerate(ports)
-    }
+    signals = signals_of(scenario)
     for name in (experiment.excitation, experiment.plant_input, experiment.plant_output, experiment.controller_output):
         if name is not None and name not in signals:
             raise scenario_error(scenario, ("recording", "select"), f"the frequency response needs {name} recorded")
@@ -188,33 +162,6 @@ def run_experiment(scenario: Scenario) -> tuple[Experiment, LineEstimates, dict[
 
 
 # ---------------------------------------------------------------- comparison with a model
-
-
-@dataclass(frozen=True)
-class Comparison:
-    """Measured over model, per line, in dB and degrees."""
-
-    f_hz: np.ndarray
-    error_db: np.ndarray
-    error_deg: np.ndarray
-
-    def within(self, f_max_hz: float) -> Comparison:
-        keep = self.f_hz <= f_max_hz * (1 + 1e-12)
-        return Comparison(self.f_hz[keep], self.error_db[keep], self.error_deg[keep])
-
-    def summary(self) -> dict[str, Any]:
-        return {
-            "f_min_hz": float(self.f_hz.min()),
-            "f_max_hz": float(self.f_hz.max()),
-            "lines": int(self.f_hz.size),
-            "max_abs_error_db": float(np.abs(self.error_db).max()),
-            "max_abs_error_deg": float(np.abs(self.error_deg).max()),
-        }
-
-
-def compare(f_hz: np.ndarray, measured: np.ndarray, model: np.ndarray) -> Comparison:
-    ratio = measured / model
-    return Comparison(f_hz, 20.0 * np.log10(np.abs(ratio)), np.degrees(np.angle(ratio)))
 
 
 def rad_per_s(f_hz: np.ndarray) -> np.ndarray:
