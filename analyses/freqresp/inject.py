@@ -1,4 +1,5 @@
-"""The experiment scenario of `kneecosim freqresp`: the user's scenario with an excitation added at one input.
+"""The experiment scenario of `kneecosim freqresp`: the user's scenario with an excitation added at one input,
+or (`--excitation`) the user's scenario with the multisine it already carries (existing()).
 
 The connection `src -> C.P` becomes `src -> sum.u`, `excitation -> sum.d`, `sum.y -> C.P`, the adder being
 controllers.signal_blocks:Sum; a constant or unconnected (start-value) input becomes sum.u's constant. The
@@ -22,9 +23,9 @@ from pydantic import ValidationError
 
 from orchestrator.errors import ScenarioError, did_you_mean
 from orchestrator.scenario import Scenario, apply_overrides, load_scenario
-from orchestrator.scenario_schema import MultisineSignal, parse_connection
+from orchestrator.scenario_schema import MultisineSignal, SignalSourceConfig, parse_connection
 from orchestrator.sources import SignalSource
-from orchestrator.yaml_lines import load_with_lines
+from orchestrator.yaml_lines import line_of, load_with_lines
 
 ADDER_CLASS = "controllers.signal_blocks:Sum"
 CHIRP_CLASS = "analyses.freqresp.chirp:PeriodicChirp"
@@ -68,7 +69,8 @@ class Injection:
     driver: str | None  # what drove it in the user's scenario (None: a constant or its start value)
     constant: float | None  # sum.u's constant when nothing drove it
     excitation: str  # the excitation signal d
-    adder: str  # the Sum component: sum.u = c (the driver's signal), sum.y = u = c + d
+    adder: str | None  # the Sum component: sum.u = c (the driver's signal), sum.y = u = c + d; None: the
+    # scenario's own multisine (--excitation), u then being the driver's signal
     lines: MultisineSignal  # the line grid (harmonics of 1 / period_s) and the multisine itself
     phases: np.ndarray | None  # multisine phases, realizations x lines
     excitation_seed: int | None  # the multisine source's seed (derived from the scenario seed)
@@ -76,7 +78,11 @@ class Injection:
 
     @property
     def plant_input(self) -> str:
-        return f"{self.adder}.y"
+        """u, the signal at the input: the adder's output, or (--excitation) what is connected there."""
+        if self.adder is not None:
+            return f"{self.adder}.y"
+        assert self.driver is not None  # existing() refuses an unconnected input
+        return self.driver
 
 
 def _fail(scenario: Scenario, option: str, problem: str) -> ScenarioError:
@@ -284,3 +290,120 @@ def inject(
     phases = src.phases["d"] if isinstance(src, SignalSource) else None
     seed = src.seed if isinstance(src, SignalSource) else None
     return Injection(scenario, f"{comp}.{port}", driver, constant, excitation, adder, spec, phases, seed, added)
+
+
+# ---------------------------------------------------------------- --excitation: the scenario's own multisine
+
+#: What an experiment changes in the user's scenario besides the excitation: every tick recorded, no metrics
+#: or plots (the run is an experiment; its windows may not fit).
+_EXPERIMENT = {"recording": {"decimation": 1, "select": []}, "metrics": [], "plots": []}
+
+
+def multisine_outputs(scenario: Scenario) -> dict[str, MultisineSignal]:
+    """The multisine outputs of the scenario's `kind: signals` sources, 'component.port' -> spec."""
+    return {
+        f"{name}.{key}": spec
+        for name, cfg in scenario.spec.components.items()
+        if isinstance(cfg, SignalSourceConfig)
+        for key, spec in cfg.outputs.items()
+        if isinstance(spec, MultisineSignal)
+    }
+
+
+def multisine_phases_of(scenario: Scenario, excitation: str) -> tuple[np.ndarray, int]:
+    """The phases (realizations x lines) and seed of a multisine output of the loaded scenario: those its
+    source drew and plays (as analyses/knee_loop/freqresp.py find_experiment reads them), not redrawn."""
+    src, _, key = excitation.partition(".")
+    source = scenario.sources[src]
+    assert isinstance(source, SignalSource), excitation
+    return source.phases[key], source.seed
+
+
+def _field_error(scenario: Scenario, path: tuple[object, ...], problem: str) -> ScenarioError:
+    """A one-line error at the scenario line of a key path."""
+    _, lines = load_with_lines(scenario.text)
+    return ScenarioError(str(scenario.file), ".".join(str(p) for p in path), problem, line_of(lines, path))
+
+
+def _reaches(scenario: Scenario, source: str, target: str) -> bool:
+    """Whether a chain of connections leads from component `source` to component `target`."""
+    seen, todo = {source}, [source]
+    while todo:
+        comp = todo.pop()
+        for c in scenario.connections:
+            if c.source == comp and c.target not in seen:
+                seen.add(c.target)
+                todo.append(c.target)
+    return target in seen
+
+
+def check_multisine(scenario: Scenario, excitation: str, settle_periods: int) -> MultisineSignal:
+    """The spec of the multisine output `excitation`, checked as find_experiment checks it: its period a
+    multiple of step_s, more periods per realization than the settling ones, and a run of one realization at
+    least; errors at the scenario line of the field (the settling ones name --settle-periods)."""
+    spec = multisine_outputs(scenario)[excitation]
+    src, _, key = excitation.partition(".")
+    where = ("components", src, "outputs", key)
+    n = spec.period_s / scenario.spec.step_s
+    if abs(n - round(n)) > 1e-9 * n:
+        raise _field_error(scenario, (*where, "period_s"), "must be a multiple of step_s")
+    if settle_periods < 0:
+        raise _fail(scenario, "--settle-periods", "must be at least 0")
+    if spec.periods_per_realization <= settle_periods:
+        problem = (
+            f"{settle_periods} leaves no period of {excitation}'s realizations to estimate from "
+            f"(periods_per_realization: {spec.periods_per_realization})"
+        )
+        raise _fail(scenario, "--settle-periods", problem)
+    if scenario.n_steps < spec.periods_per_realization * round(n):
+        problem = f"shorter than one realization ({spec.periods_per_realization} periods of {spec.period_s} s)"
+        raise _field_error(scenario, ("duration",), problem)
+    return spec
+
+
+def existing(
+    base: Scenario,
+    overrides: list[str],
+    excitation_text: str,
+    input_text: str,
+    settle_periods: int = 1,
+    controller_dirs: list[Path] | None = None,
+) -> Injection:
+    """The experiment of `--excitation`: the scenario's own multisine output `excitation_text` is d, u is the
+    signal connected to `input_text` (which d must reach), nothing is injected; the scenario is loaded again
+    with every tick recorded and without metrics and plots."""
+    found = multisine_outputs(base)
+    if excitation_text not in found:
+        has = f"multisine outputs: {', '.join(found)}" if found else "the scenario has no multisine output"
+        problem = f"'{excitation_text}' is not the multisine output of a `kind: signals` source; {has}"
+        raise _fail(base, "--excitation", problem)
+    comp, port = input_port(base, input_text)
+    driver = next(
+        (f"{c.source}.{c.source_port}" for c in base.connections if (c.target, c.target_port) == (comp, port)), None
+    )
+    if driver is None:
+        problem = f"nothing is connected to {comp}.{port}: with --excitation, u is the signal connected there"
+        raise _fail(base, "--input", problem)
+    src = excitation_text.partition(".")[0]
+    if driver != excitation_text and not _reaches(base, src, driver.partition(".")[0]):
+        raise _fail(base, "--excitation", f"{excitation_text} does not reach {comp}.{port} (driven by {driver})")
+    added = tuple(f"{key}={_flow(value)}" for key, value in _EXPERIMENT.items())
+    scenario = load_scenario(base.file, overrides=[*overrides, *added], controller_dirs=controller_dirs)
+    spec = check_multisine(scenario, excitation_text, settle_periods)
+    phases, seed = multisine_phases_of(scenario, excitation_text)
+    return Injection(scenario, f"{comp}.{port}", driver, None, excitation_text, None, spec, phases, seed, added)
+
+
+def settings_of(spec: MultisineSignal, settle_periods: int) -> ExcitationSettings:
+    """The settings a scenario's multisine amounts to (for the report; the run's length stays the scenario's)."""
+    return ExcitationSettings(
+        signal="multisine",
+        amplitude=spec.amplitude,
+        period_s=spec.period_s,
+        f_min_hz=spec.f_min_hz,
+        f_max_hz=spec.f_max_hz,
+        lines_per_decade=spec.lines_per_decade,
+        periods=spec.periods_per_realization - settle_periods,
+        settle_periods=settle_periods,
+        realizations=spec.realizations,
+    )

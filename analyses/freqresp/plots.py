@@ -59,7 +59,8 @@ def plot_bode(result: FreqResp, path: Path) -> None:
             a.axvline(f_10h, color="0.5", linestyle=":", linewidth=0.8)
             a.grid(True, which="both", alpha=0.3)
         ax[0].legend(fontsize=8, loc="best")
-    fig.suptitle(f"{inj.scenario.spec.name}: {result.settings.signal} at {inj.input}, {est.periods} periods")
+    what = result.settings.signal if inj.adder is not None else inj.excitation
+    fig.suptitle(f"{inj.scenario.spec.name}: {what} at {inj.input}, {est.periods} periods")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

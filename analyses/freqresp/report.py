@@ -50,7 +50,8 @@ def write_csv(result: FreqResp, path: Path) -> None:
 
 
 def summary(result: FreqResp) -> dict[str, Any]:
-    """Settings, seed, lines and per output the band's smallest coherence and (with a model) largest errors."""
+    """Settings, seed, lines and per output the band's smallest coherence and (with a model) largest errors.
+    With --excitation the settings are the scenario's multisine's."""
     inj, s, est = result.injection, result.settings, result.estimate
     spec = inj.lines
     H = result.step_s
@@ -81,8 +82,10 @@ def summary(result: FreqResp) -> dict[str, Any]:
         "input": inj.input,
         "driver": inj.driver,
         "constant": inj.constant,
+        "excitation": inj.excitation,
+        "injected": inj.adder is not None,  # False: the scenario's own multisine (--excitation)
         "outputs": outputs,
-        "estimator": "H = S_d,y / S_d,u per line (the excitation d as instrument, u the injected input)",
+        "estimator": "H = S_d,y / S_d,u per line (the excitation d as instrument, u the signal at the input)",
         "signal": s.signal,
         "settings": {
             "amplitude": s.amplitude,
@@ -94,7 +97,8 @@ def summary(result: FreqResp) -> dict[str, Any]:
             "settle_periods": s.settle_periods,
             "realizations": spec.realizations,
             "step_s": H,
-            "duration_s": s.duration_s(),
+            # the scenario's own length with --excitation
+            "duration_s": s.duration_s() if inj.adder is not None else inj.scenario.n_steps * H,
         },
         "seed": inj.scenario.spec.seed,
         "excitation_seed": inj.excitation_seed,

@@ -289,3 +289,136 @@ def test_an_input_that_is_not_real_is_refused(capsys: pytest.CaptureFixture[str]
     err = capsys.readouterr().err
     assert "--input: sensors.encoder.fault_dropout is a Boolean input: only a Real input can carry" in err, err
     assert "allowed: sensors.knee.phi, sensors.knee.w" in err and err.count("\n") == 1
+
+
+# ---------------------------------------------------------------- --excitation: the scenario's own multisine
+
+PROSTHESIS = Path(__file__).resolve().parents[2] / "scenarios" / "prosthesis_freqresp.yaml"
+#: The knee-loop validation's experiment, by the generic command: its multisine, the PWM the Actuator gets
+#: (u = c + d, from controllers.excitation:PlantInputInjection), the knee angle, the PID's command as c; one
+#: settling period per realization, as analyses/knee_loop/freqresp.py estimates.
+VALIDATION_ARGS = [
+    "--excitation",
+    "excitation.d",
+    "--input",
+    "act.pwm",
+    "--output",
+    "leg.knee.phi",
+    "--loop",
+    "pid.pwm",
+    "--settle-periods",
+    "1",
+]
+
+
+@pytest.fixture(scope="module")
+def prosthesis(tmp_path_factory: pytest.TempPathFactory) -> tuple[Any, Any, Path]:
+    """`kneecosim freqresp scenarios/prosthesis_freqresp.yaml --excitation ...` (its FreqResp, taken from
+    measure) and the knee-loop validation of the same scenario, each run once for the module (~8 s a run)."""
+    import analyses.freqresp.analysis as analysis
+    from analyses.knee_loop.freqresp import validate
+    from orchestrator import paths
+
+    for name in ("Actuator", "Leg", "Sensors"):
+        if not paths.fmu_path(name).is_file():
+            pytest.skip(f"{name}.fmu is not built: run `kneecosim build` first")
+    out = tmp_path_factory.mktemp("prosthesis") / "out"
+    measured: list[Any] = []
+
+    def measure(*args: Any) -> Any:
+        measured.append(analysis.measure.__wrapped__(*args))  # type: ignore[attr-defined]
+        return measured[-1]
+
+    measure.__wrapped__ = analysis.measure  # type: ignore[attr-defined]
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(analysis, "measure", measure)
+        assert main(["freqresp", str(PROSTHESIS), *VALIDATION_ARGS, "--out", str(out)]) == 0
+    return measured[0], validate(load_scenario(PROSTHESIS)), out
+
+
+def test_excitation_reproduces_the_knee_loop_validation(prosthesis: tuple[Any, Any, Path]) -> None:
+    """ACCEPTANCE (issue 11, "on the prosthesis loop it reproduces today's validation figures"): with the
+    scenario's own multisine as the instrument, the generic command's plant and loop-gain estimates are those
+    of analyses/knee_loop/freqresp.py validate() bit for bit, line by line, and so are the figures the README
+    quotes (the model errors of the plant and of the loop gain up to 1/(10 H))."""
+    from analyses.freqresp.estimate import compare
+
+    result, validation, out = prosthesis
+    est, ref = result.estimate, validation.estimates
+    np.testing.assert_array_equal(est.f_hz, ref.f_hz)
+    assert est.periods == ref.periods == 2
+    plant = est.outputs["leg.knee.phi"]
+    for got, expected in (
+        (plant.frf, ref.plant),
+        (est.loop, ref.loop),
+        (plant.coherence, ref.coherence),
+        (plant.coherence_excitation, ref.coherence_excitation),
+        (est.coherence_loop, ref.coherence_loop),
+    ):
+        np.testing.assert_array_equal(got, expected)
+    np.testing.assert_array_equal(result.injection.phases, validation.experiment.phases)
+    f_acc = validation.acceptance_hz
+    figures = validation.summary()
+    assert compare(est.f_hz, plant.frf, validation.model_plant).within(f_acc).summary() == figures["plant"]
+    assert compare(est.f_hz, est.loop, validation.model_loop).within(f_acc).summary() == figures["loop_gain"]
+    print(f"\nfreqresp --excitation: plant {figures['plant']}, loop gain {figures['loop_gain']}")
+    summary = json.loads((out / "freqresp.json").read_text())
+    assert summary["injected"] is False and summary["excitation"] == "excitation.d"
+    assert summary["input"] == "act.pwm" and summary["driver"] == "inject.pwm"
+    assert summary["loop"]["signal"] == "pid.pwm" and summary["periods_used"] == 2
+    assert summary["settings"]["duration_s"] == pytest.approx(40.0) and summary["settings"]["periods"] == 1
+    t = _table(out)
+    np.testing.assert_allclose(t["leg.knee.phi_db"], 20 * np.log10(np.abs(ref.plant)), rtol=1e-8)
+
+
+@pytest.mark.parametrize(
+    ("args", "expected"),
+    [
+        (["--excitation", "excitation.e"], "--excitation: 'excitation.e' is not the multisine output of a `kind: "),
+        (["--excitation", "pid.pwm"], "multisine outputs: excitation.d"),
+        (["--excitation", "excitation.d", "--amplitude", "1"], "--amplitude: with --excitation the scenario's"),
+        (["--excitation", "excitation.d", "--period-s", "5"], "drop --period-s"),
+        (["--excitation", "excitation.d", "--loop"], "--loop: with --excitation name the signal c that returns"),
+        (["--excitation", "excitation.d", "--settle-periods", "2"], "--settle-periods: 2 leaves no period"),
+        (["--input", "act.pwm"], "--amplitude: required"),
+    ],
+)
+def test_excitation_errors_are_one_line(
+    tmp_path: Path, args: list[str], expected: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """--excitation names a multisine output the scenario has, replaces the injection's options and needs
+    --loop to name c; refused before anything runs."""
+    inputs = [] if "--input" in args else ["--input", "act.pwm"]
+    out = tmp_path / "out"
+    code = main(["freqresp", str(PROSTHESIS), *args, *inputs, "--output", "leg.knee.phi", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2 and err.startswith("error: ") and err.count("\n") == 1, err
+    assert expected in err, err
+    assert not out.exists()
+
+
+def test_an_excitation_that_does_not_reach_the_input_is_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """--excitation must drive the input through the scenario's connections: a multisine beside the loop is
+    refused, naming what drives the input."""
+    text = (
+        OPEN
+        + """\
+  ms:
+    kind: signals
+    outputs:
+      d: {type: multisine, unit: "N.m", period_s: 0.5, f_min_hz: 2.0, f_max_hz: 50.0, amplitude: 0.01}
+  bias:
+    kind: signals
+    outputs: {tau: {type: constant, unit: "N.m", value: 0.0}}
+connections:
+  - bias.tau -> load.tau
+"""
+    )
+    scenario = tmp_path / "scenario.yaml"
+    scenario.write_text(text, encoding="utf-8")
+    args = ["--excitation", "ms.d", "--input", "load.tau", "--output", "load.phi", "--out", str(tmp_path / "out")]
+    assert main(["freqresp", str(scenario), *args]) == 2
+    err = capsys.readouterr().err
+    assert "--excitation: ms.d does not reach load.tau (driven by bias.tau)" in err and err.count("\n") == 1, err
