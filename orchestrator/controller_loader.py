@@ -140,7 +140,9 @@ def _user_module(folder: Path, parts: list[str], file: Path) -> ModuleType:
     return module
 
 
-def _import(ref: str, module_name: str, scenario_dir: Path, folders: Sequence[Path]) -> ModuleType:
+def import_module_ref(ref: str, module_name: str, scenario_dir: Path, folders: Sequence[Path]) -> ModuleType:
+    """The module a `module:name` reference names, looked up as a scenario's `class:` is (the project's
+    packages, the scenario's folder, the --controllers folders, nothing else); ControllerRefError naming `ref`."""
     parts = module_name.split(".")
     try:
         if parts[0] in PROJECT_PACKAGES and _module_file(paths.ROOT, parts) is not None:
@@ -170,7 +172,7 @@ def resolve_class(ref: str, scenario_dir: Path, folders: Sequence[Path] = ()) ->
         raise ControllerRefError(f"'{ref}' must read package.module:Class, Python names separated by dots")
     scenario_dir = Path(scenario_dir).resolve()
     folders = [Path(f).resolve() for f in folders]
-    module = _import(ref, module_name, scenario_dir, folders)
+    module = import_module_ref(ref, module_name, scenario_dir, folders)
     shown = f"'{module_name}'" + (f" ({module.__file__})" if module.__name__.startswith(_USER_PREFIX) else "")
     missing = object()
     cls = getattr(module, class_name, missing)

@@ -17,7 +17,7 @@ import control
 import numpy as np
 
 from orchestrator.controller_loader import ControllerRefError
-from orchestrator.controller_loader import _import as import_user_module  # the `class:` lookup, for a function
+from orchestrator.controller_loader import import_module_ref as import_user_module  # the `class:` lookup
 from orchestrator.errors import ScenarioError
 
 
