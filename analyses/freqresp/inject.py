@@ -319,10 +319,11 @@ def multisine_phases_of(scenario: Scenario, excitation: str) -> tuple[np.ndarray
     return source.phases[key], source.seed
 
 
-def _field_error(scenario: Scenario, path: tuple[object, ...], problem: str) -> ScenarioError:
+def scenario_error(scenario: Scenario, path: tuple[object, ...], problem: str) -> ScenarioError:
     """A one-line error at the scenario line of a key path."""
     _, lines = load_with_lines(scenario.text)
-    return ScenarioError(str(scenario.file), ".".join(str(p) for p in path), problem, line_of(lines, path))
+    field = ".".join(str(p) for p in path) or "(top level)"
+    return ScenarioError(str(scenario.file), field, problem, line_of(lines, path))
 
 
 def _reaches(scenario: Scenario, source: str, target: str) -> bool:
@@ -346,7 +347,7 @@ def check_multisine(scenario: Scenario, excitation: str, settle_periods: int) ->
     where = ("components", src, "outputs", key)
     n = spec.period_s / scenario.spec.step_s
     if abs(n - round(n)) > 1e-9 * n:
-        raise _field_error(scenario, (*where, "period_s"), "must be a multiple of step_s")
+        raise scenario_error(scenario, (*where, "period_s"), "must be a multiple of step_s")
     if settle_periods < 0:
         raise _fail(scenario, "--settle-periods", "must be at least 0")
     if spec.periods_per_realization <= settle_periods:
@@ -357,7 +358,7 @@ def check_multisine(scenario: Scenario, excitation: str, settle_periods: int) ->
         raise _fail(scenario, "--settle-periods", problem)
     if scenario.n_steps < spec.periods_per_realization * round(n):
         problem = f"shorter than one realization ({spec.periods_per_realization} periods of {spec.period_s} s)"
-        raise _field_error(scenario, ("duration",), problem)
+        raise scenario_error(scenario, ("duration",), problem)
     return spec
 
 

@@ -20,6 +20,7 @@ import numpy as np
 
 from analyses.freqresp.analysis import signals_of
 from analyses.freqresp.estimate import Comparison, compare, estimate, period_starts
+from analyses.freqresp.inject import multisine_outputs, multisine_phases_of
 from analyses.knee_loop.loop import (
     build_drive,
     default_operating_point,
@@ -31,7 +32,7 @@ from analyses.knee_loop.loop import (
 from analyses.knee_loop.loop_analysis import PidGains, frequency_response, loop_gain
 from controllers.excitation import PlantInputInjection
 from orchestrator.scenario import Scenario
-from orchestrator.scenario_schema import MultisineSignal, SignalSourceConfig
+from orchestrator.scenario_schema import MultisineSignal
 from orchestrator.sources import multisine_lines
 from plants.knee_drive_linear import KneeDrive, angle_from_pwm, discrete_cosim, discrete_zoh
 
@@ -54,10 +55,7 @@ class Experiment:
 
 def find_experiment(scenario: Scenario) -> Experiment:
     """The excitation, plant input and output of a scenario; ScenarioError naming the field when one is missing."""
-    found = []
-    for name, cfg in scenario.spec.components.items():
-        if isinstance(cfg, SignalSourceConfig):
-            found += [(name, key, s) for key, s in cfg.outputs.items() if isinstance(s, MultisineSignal)]
+    found = [(*name.split(".", 1), s) for name, s in multisine_outputs(scenario).items()]
     if len(found) != 1:
         problem = "no multisine signal" if not found else f"{len(found)} multisine signals, need exactly one"
         raise scenario_error(
@@ -89,8 +87,7 @@ def find_experiment(scenario: Scenario) -> Experiment:
     if scenario.n_steps < spec.periods_per_realization * round(n):
         problem = f"shorter than one realization ({spec.periods_per_realization} periods of {spec.period_s} s)"
         raise scenario_error(scenario, ("duration",), problem)
-    source = scenario.sources[src]
-    phases = source.phases[key]  # type: ignore[union-attr]
+    phases, _ = multisine_phases_of(scenario, f"{src}.{key}")
     return Experiment(f"{src}.{key}", spec, phases, plant_input, f"{leg}.knee.phi", controller_output, act, leg)
 
 

@@ -13,20 +13,12 @@ from dataclasses import dataclass
 
 from fmpy import read_model_description
 
+from analyses.freqresp.inject import scenario_error
 from analyses.knee_loop.loop_analysis import PidGains
-from orchestrator.errors import ScenarioError
 from orchestrator.scenario import Scenario
 from orchestrator.scenario_schema import parse_connection
-from orchestrator.yaml_lines import line_of, load_with_lines
 from plants.fmu import FmuError
 from plants.knee_drive_linear import KneeDrive, fmu_parameters, knee_drive
-
-
-def scenario_error(scenario: Scenario, path: tuple[object, ...], problem: str) -> ScenarioError:
-    """A one-line error at the scenario line of a key path."""
-    _, lines = load_with_lines(scenario.text)
-    field = ".".join(str(p) for p in path) or "(top level)"
-    return ScenarioError(str(scenario.file), field, problem, line_of(lines, path))
 
 
 def fmu_component(scenario: Scenario, model: str) -> str | None:
