@@ -62,7 +62,10 @@ def test_an_outside_metric_kind_runs_in_a_scenario(outside: Path, capsys: pytest
     assert summary["metrics"]["second"] == pytest.approx(y[second].max(), abs=1e-12)
     assert summary["metrics"]["second_t"] == pytest.approx(t[second][np.argmax(y[second])], abs=1e-12)
     assert summary["sawteeth"] == {"saw": {"period_s": PERIOD_S}}  # the kind's summary section
-    assert "peak" in (main(["list"]) == 0 and capsys.readouterr().out)
+    capsys.readouterr()
+    assert main(["list"]) == 0
+    listing = capsys.readouterr().out
+    assert "peak" in listing and "sawtooth" in listing and "teeth" in listing
 
 
 def test_outside_kinds_get_the_engines_load_checks(outside: Path) -> None:
